@@ -1,0 +1,40 @@
+# The two commands of the README: `make demo` and `make test` (plus `make bench`).
+# Each installs missing Debian packages, configures (Release), builds and runs.
+
+BUILD ?= build
+JOBS ?= $(shell nproc)
+SHARED_DATA ?= ../shared/data
+WERROR ?= $(if $(CI),ON,OFF)
+
+.PHONY: all deps configure build demo test bench format clean
+
+all: build
+
+deps:
+	@bash scripts/install-deps.sh
+
+configure: deps
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DJUSTASK_WERROR=$(WERROR) > $(BUILD).configure.log 2>&1 || (cat $(BUILD).configure.log; exit 1)
+
+build: configure
+	@cmake --build $(BUILD) -j $(JOBS)
+
+demo: build
+	./$(BUILD)/app/justask demo --out $(BUILD)/demo
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+bench: build
+	@if [ -d $(SHARED_DATA)/matterport/connectivity ]; then \
+	  ./$(BUILD)/app/justask bench sim --graphs $(SHARED_DATA)/matterport/connectivity --json $(BUILD)/bench-sim.json; \
+	else \
+	  ./$(BUILD)/app/justask demo --out $(BUILD)/demo > /dev/null && \
+	  ./$(BUILD)/app/justask bench sim --graphs $(BUILD)/demo/connectivity --json $(BUILD)/bench-sim.json; \
+	fi
+
+format:
+	@clang-format -i $$(git ls-files '*.h' '*.cpp')
+
+clean:
+	rm -rf $(BUILD) $(BUILD).configure.log

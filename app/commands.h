@@ -1,0 +1,15 @@
+#pragma once
+// Subcommands of the `justask` command line (wiring only: the work lives in the libraries).
+
+#include <CLI/CLI.hpp>
+
+namespace justask::app {
+
+void addSimCommand(CLI::App& app);
+void addEvalCommand(CLI::App& app);
+void addBaselineCommand(CLI::App& app);
+void addVocabCommand(CLI::App& app);
+void addBenchCommand(CLI::App& app);
+void addDemoCommand(CLI::App& app);
+
+}  // namespace justask::app

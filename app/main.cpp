@@ -1,0 +1,32 @@
+// justask: the command line. Each subcommand's handler throws justask::Error on bad input;
+// it is printed here as one line and the exit code is 1.
+
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.h"
+#include "justask/core/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"justask: an offline simulator and asking agents for vision-and-language navigation"};
+  app.require_subcommand(1);
+  justask::app::addSimCommand(app);
+  justask::app::addEvalCommand(app);
+  justask::app::addBaselineCommand(app);
+  justask::app::addVocabCommand(app);
+  justask::app::addBenchCommand(app);
+  justask::app::addDemoCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const justask::Error& e) {
+    std::cerr << "justask: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "justask: internal error: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}

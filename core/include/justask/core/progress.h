@@ -1,0 +1,35 @@
+#pragma once
+// A progress bar with ETA on stderr for long jobs.
+
+#include <cstddef>
+#include <string>
+
+#include "justask/core/timer.h"
+
+namespace justask {
+
+/// Draws "label [#####.....] done/total  rate/s  ETA" on stderr. Redraws in place on a
+/// terminal (at most 10 times a second); elsewhere prints a line every 10%.
+class ProgressBar {
+ public:
+  ProgressBar(std::string label, size_t total, bool enabled = true);
+  ~ProgressBar();
+  /// Sets the number of finished items.
+  void update(size_t done);
+  /// Draws the final state and ends the line.
+  void finish();
+
+ private:
+  void draw(bool final);
+  std::string label_;
+  size_t total_;
+  size_t done_ = 0;
+  bool enabled_;
+  bool tty_;
+  bool finished_ = false;
+  int lastDecile_ = -1;
+  double lastDraw_ = -1;
+  Stopwatch clock_;
+};
+
+}  // namespace justask

@@ -1,0 +1,16 @@
+add_library(justask_navgraph STATIC
+  src/nav_graph.cpp
+  src/navigable.cpp
+  src/simulator.cpp
+  src/candidates.cpp
+  src/r2r_tasks.cpp
+  src/tokenizer.cpp
+  src/trajectory.cpp
+  src/metrics.cpp
+  src/teacher.cpp
+  src/baselines.cpp
+  src/sim_script.cpp
+  src/synthetic.cpp
+)
+target_include_directories(justask_navgraph PUBLIC include)
+target_link_libraries(justask_navgraph PUBLIC justask_scene justask_core)

@@ -1,0 +1,19 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(justask_tests
+  core/file_util_test.cpp
+  layering_test.cpp
+  navgraph/nav_graph_test.cpp
+  navgraph/simulator_test.cpp
+  navgraph/candidates_test.cpp
+  navgraph/r2r_test.cpp
+  navgraph/tokenizer_test.cpp
+  app/cli_test.cpp
+)
+target_link_libraries(justask_tests PRIVATE justask_navgraph justask_core GTest::gtest_main)
+target_compile_definitions(justask_tests PRIVATE
+  JUSTASK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  JUSTASK_BINARY="$<TARGET_FILE:justask>")
+add_dependencies(justask_tests justask)
+gtest_discover_tests(justask_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
