@@ -3,6 +3,7 @@ add_library(justask_core STATIC
   src/file_util.cpp
   src/bench_table.cpp
   src/progress.cpp
+  src/json_util.cpp
 )
 target_include_directories(justask_core PUBLIC include)
 target_link_libraries(justask_core PUBLIC nlohmann_json::nlohmann_json Threads::Threads)

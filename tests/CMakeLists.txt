@@ -12,6 +12,7 @@ add_executable(justask_tests
   app/cli_test.cpp
 )
 target_link_libraries(justask_tests PRIVATE justask_navgraph justask_core GTest::gtest_main)
+target_include_directories(justask_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(justask_tests PRIVATE
   JUSTASK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   JUSTASK_BINARY="$<TARGET_FILE:justask>")

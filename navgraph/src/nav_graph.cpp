@@ -14,6 +14,7 @@
 
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
+#include "justask/core/json_util.h"
 
 namespace justask::navgraph {
 
@@ -111,12 +112,7 @@ NavGraph::~NavGraph() = default;
 
 std::shared_ptr<const NavGraph> NavGraph::parse(const std::string& scan, const std::string& text,
                                                 const std::string& source) {
-  json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw FormatError(source, "byte " + std::to_string(e.byte), "malformed JSON: " + std::string(e.what()));
-  }
+  const json root = parseJson(text, source);
   if (!root.is_array()) {
     throw FormatError(source, "top level", "expected an array of viewpoints, got " + typeName(root));
   }
@@ -244,6 +240,11 @@ void NavGraph::finalize() {
   byId_.clear();
   byId_.reserve(n);
   for (size_t i = 0; i < n; ++i) {
+    const Vec3& p = viewpoints_[i].position;
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+      throw InvalidArgument("NavGraph '" + scan_ + "': viewpoint " + std::to_string(i) + " ('" +
+                            viewpoints_[i].id + "') has a non-finite position");
+    }
     if (!byId_.emplace(viewpoints_[i].id, int(i)).second) {
       throw InvalidArgument("NavGraph '" + scan_ + "': duplicate viewpoint id '" +
                             viewpoints_[i].id + "'");

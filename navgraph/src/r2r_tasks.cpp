@@ -6,6 +6,7 @@
 
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
+#include "justask/core/json_util.h"
 
 namespace justask::navgraph {
 
@@ -26,12 +27,7 @@ TaskSet TaskSet::load(const std::string& path, const NavGraphSet* graphs) {
 }
 
 TaskSet TaskSet::parse(const std::string& text, const std::string& source, const NavGraphSet* graphs) {
-  json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw FormatError(source, "byte " + std::to_string(e.byte), "malformed JSON: " + std::string(e.what()));
-  }
+  const json root = parseJson(text, source);
   if (!root.is_array()) {
     throw FormatError(source, "top level", std::string("expected an array of tasks, got ") + root.type_name());
   }

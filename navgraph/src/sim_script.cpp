@@ -90,7 +90,7 @@ size_t runSimScript(std::shared_ptr<const NavGraphSet> graphs, std::istream& scr
     json ep;
     try {
       ep = json::parse(text);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
       throw FormatError(source, where, std::string("malformed JSON: ") + e.what());
     }
     if (!ep.is_object()) throw FormatError(source, where, std::string("expected an object, got ") + ep.type_name());

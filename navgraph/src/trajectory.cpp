@@ -7,6 +7,7 @@
 
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
+#include "justask/core/json_util.h"
 
 namespace justask::navgraph {
 
@@ -30,12 +31,7 @@ double readAngle(const json& v, const std::string& source, const std::string& wh
 }  // namespace
 
 std::vector<Trajectory> parseTrajectories(const std::string& text, const std::string& source) {
-  json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw FormatError(source, "byte " + std::to_string(e.byte), "malformed JSON: " + std::string(e.what()));
-  }
+  const json root = parseJson(text, source);
   if (!root.is_array()) {
     throw FormatError(source, "top level", std::string("expected an array of trajectories, got ") + root.type_name());
   }

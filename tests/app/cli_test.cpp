@@ -1,1 +1,354 @@
+// End-to-end tests of the `justask` command line: the real binary is run on small fixture
+// files, its exit code and output are checked.
+
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct RunResult {
+  int code = -1;    // exit status, -1 when killed by a signal
+  std::string out;  // stdout
+  std::string err;  // stderr
+  std::string describe() const {
+    return "exit " + std::to_string(code) + "\n--- stdout:\n" + out + "\n--- stderr:\n" + err;
+  }
+};
+
+std::string shellQuote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) {
+    if (c == '\'') {
+      q += "'\\''";
+    } else {
+      q += c;
+    }
+  }
+  return q + "'";
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void writeText(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+  ASSERT_TRUE(out.good()) << p;
+}
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> v;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) v.push_back(l);
+  return v;
+}
+
+// Viewpoints a (0,0), b (0,2), c (2,2), all at z 1.5; a-b and b-c unobstructed both ways.
+std::string tinyConnectivity() {
+  struct Vp {
+    const char* id;
+    double x, y;
+    std::vector<bool> unobstructed;
+  };
+  const std::vector<Vp> vps = {{"a", 0, 0, {false, true, false}},
+                               {"b", 0, 2, {true, false, true}},
+                               {"c", 2, 2, {false, true, false}}};
+  json arr = json::array();
+  for (const auto& v : vps) {
+    arr.push_back({{"image_id", v.id},
+                   {"pose", {1, 0, 0, v.x, 0, 1, 0, v.y, 0, 0, 1, 1.5, 0, 0, 0, 1}},
+                   {"included", true},
+                   {"visible", v.unobstructed},
+                   {"unobstructed", v.unobstructed},
+                   {"height", 1.5}});
+  }
+  return arr.dump();
+}
+
+// One R2R task a -> b -> c with two instructions (two episodes).
+std::string tinyTasks() {
+  json tasks = json::array();
+  tasks.push_back({{"distance", 4.0},
+                   {"scan", "tiny"},
+                   {"path_id", 7},
+                   {"path", {"a", "b", "c"}},
+                   {"heading", 0.0},
+                   {"instructions", {"Walk forward, then turn right.", "Go to the far corner."}}});
+  return tasks.dump(2);
+}
+
+const char* kGoodEpisode =
+    R"({"mode":"discrete","scan":"tiny","viewpoint":"a","heading":0,"elevation":0,)"
+    R"("actions":[{"index":1,"heading":0,"elevation":0}]})";
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::path(::testing::TempDir()) /
+           ("justask_cli_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    graphs_ = dir_ / "connectivity";
+    writeText(graphs_ / "scans.txt", "tiny\n");
+    writeText(graphs_ / "tiny_connectivity.json", tinyConnectivity());
+    tasks_ = dir_ / "tasks" / "R2R_tiny.json";
+    writeText(tasks_, tinyTasks());
+  }
+  void TearDown() override {
+    if (!HasFailure()) {
+      std::error_code ec;
+      fs::remove_all(dir_, ec);
+    }
+  }
+
+  // Runs `justask args...` with stdout and stderr captured to files.
+  RunResult run(const std::vector<std::string>& args) {
+    std::string cmd = shellQuote(JUSTASK_BINARY);
+    for (const auto& a : args) cmd += " " + shellQuote(a);
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    cmd += " >" + shellQuote(out.string()) + " 2>" + shellQuote(err.string()) + " </dev/null";
+    const int status = std::system(cmd.c_str());
+    RunResult r;
+    r.code = (status != -1 && WIFEXITED(status)) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+  }
+
+  std::string script(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    writeText(p, text);
+    return p.string();
+  }
+
+  // Checks the one-line error report of a failed command; returns the line.
+  static std::string expectOneErrorLine(const RunResult& r) {
+    EXPECT_NE(r.code, 0) << r.describe();
+    const auto errLines = lines(r.err);
+    EXPECT_EQ(errLines.size(), 1u) << r.describe();
+    if (errLines.empty()) return "";
+    EXPECT_EQ(errLines[0].rfind("justask: error:", 0), 0u) << r.describe();
+    return errLines[0];
+  }
+
+  fs::path dir_, graphs_, tasks_;
+};
+
+TEST_F(Cli, SimPrintsOneStatePerStep) {
+  const std::string s = script("ok.jsonl", std::string(kGoodEpisode) + "\n");
+  const RunResult r = run({"sim", "--graphs", graphs_.string(), "--script", s});
+  ASSERT_EQ(r.code, 0) << r.describe();
+  const auto out = lines(r.out);
+  ASSERT_EQ(out.size(), 2u) << r.describe();
+
+  const json first = json::parse(out[0]);
+  EXPECT_EQ(first.at("scan"), "tiny");
+  EXPECT_EQ(first.at("viewpoint"), "a");
+  EXPECT_EQ(first.at("viewIndex"), 12);
+  EXPECT_EQ(first.at("step"), 0);
+  EXPECT_NEAR(first.at("heading").get<double>(), 0.0, 1e-9);
+  EXPECT_NEAR(first.at("elevation").get<double>(), 0.0, 1e-9);
+  const json& nav = first.at("navigable");
+  ASSERT_EQ(nav.size(), 2u) << out[0];  // c is not unobstructed from a
+  EXPECT_EQ(nav[0].at("id"), "a");
+  EXPECT_NEAR(nav[0].at("rel_distance").get<double>(), 0.0, 1e-9);
+  EXPECT_EQ(nav[1].at("id"), "b");
+  EXPECT_NEAR(nav[1].at("rel_heading").get<double>(), 0.0, 1e-6);
+  EXPECT_NEAR(nav[1].at("rel_elevation").get<double>(), 0.0, 1e-6);
+  EXPECT_NEAR(nav[1].at("rel_distance").get<double>(), 2.0, 1e-6);
+
+  const json second = json::parse(out[1]);
+  EXPECT_EQ(second.at("viewpoint"), "b");
+  EXPECT_EQ(second.at("step"), 1);
+  // From b, facing +y, both a (behind) and c (right, 90 degrees) are outside an 80-degree
+  // horizontal field of view: only b itself is navigable.
+  ASSERT_GE(second.at("navigable").size(), 1u);
+  EXPECT_EQ(second["navigable"][0].at("id"), "b");
+  EXPECT_EQ(r.err, "");
+}
+
+TEST_F(Cli, SimReadsScriptFromStdin) {
+  const std::string s = script("ok.jsonl", std::string(kGoodEpisode) + "\n\n" + kGoodEpisode + "\n");
+  std::string cmd = shellQuote(JUSTASK_BINARY) + " sim --graphs " + shellQuote(graphs_.string()) +
+                    " --script - <" + shellQuote(s) + " >" + shellQuote((dir_ / "o.txt").string()) +
+                    " 2>&1";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  const std::string out = slurp(dir_ / "o.txt");
+  EXPECT_EQ(WEXITSTATUS(status), 0) << out;
+  EXPECT_EQ(lines(out).size(), 4u) << out;  // blank lines are skipped
+}
+
+TEST_F(Cli, SimMalformedLineNamesFileAndLine) {
+  const std::string s = script("bad.jsonl", std::string(kGoodEpisode) + "\n{\"scan\": \"tiny\", oops\n");
+  const RunResult r = run({"sim", "--graphs", graphs_.string(), "--script", s});
+  const std::string line = expectOneErrorLine(r);
+  EXPECT_NE(line.find(s), std::string::npos) << line;
+  EXPECT_NE(line.find("line 2"), std::string::npos) << line;
+  // The states of line 1 stay printed.
+  EXPECT_EQ(lines(r.out).size(), 2u) << r.describe();
+}
+
+TEST_F(Cli, SimUnknownViewpointIsNamed) {
+  const std::string s = script(
+      "unknown.jsonl",
+      R"({"mode":"discrete","scan":"tiny","viewpoint":"nowhere_42","heading":0,"elevation":0})"
+      "\n");
+  const RunResult r = run({"sim", "--graphs", graphs_.string(), "--script", s});
+  const std::string line = expectOneErrorLine(r);
+  EXPECT_NE(line.find("nowhere_42"), std::string::npos) << line;
+  EXPECT_NE(line.find("line 1"), std::string::npos) << line;
+}
+
+TEST_F(Cli, SimUnknownScanIsNamed) {
+  const std::string s = script(
+      "unknown_scan.jsonl",
+      R"({"mode":"discrete","scan":"atlantis","viewpoint":"a","heading":0,"elevation":0})"
+      "\n");
+  const RunResult r = run({"sim", "--graphs", graphs_.string(), "--script", s});
+  const std::string line = expectOneErrorLine(r);
+  EXPECT_NE(line.find("atlantis"), std::string::npos) << line;
+}
+
+TEST_F(Cli, SimBadActionIndexIsOutOfRange) {
+  const std::string s = script(
+      "bad_action.jsonl",
+      R"({"mode":"discrete","scan":"tiny","viewpoint":"a","heading":0,"elevation":0,)"
+      R"("actions":[{"index":5,"heading":0,"elevation":0}]})"
+      "\n");
+  const RunResult r = run({"sim", "--graphs", graphs_.string(), "--script", s});
+  const std::string line = expectOneErrorLine(r);
+  EXPECT_NE(line.find("out of range"), std::string::npos) << line;
+  EXPECT_NE(line.find("line 1"), std::string::npos) << line;
+}
+
+TEST_F(Cli, SimMissingScriptFileIsNamed) {
+  const std::string missing = (dir_ / "no_such_script.jsonl").string();
+  const RunResult r = run({"sim", "--graphs", graphs_.string(), "--script", missing});
+  const std::string line = expectOneErrorLine(r);
+  EXPECT_NE(line.find(missing), std::string::npos) << line;
+}
+
+TEST_F(Cli, ShortestBaselineScoresSuccessRateOne) {
+  const std::string traj = (dir_ / "out" / "shortest.json").string();
+  const RunResult b = run({"baseline", "--agent", "shortest", "--graphs", graphs_.string(), "--tasks",
+                           tasks_.string(), "--out", traj});
+  ASSERT_EQ(b.code, 0) << b.describe();
+  EXPECT_NE(b.out.find("wrote 2 trajectories"), std::string::npos) << b.describe();
+  ASSERT_TRUE(fs::is_regular_file(traj));
+
+  const std::string results = (dir_ / "out" / "results.json").string();
+  const RunResult e = run({"eval", "--graphs", graphs_.string(), "--tasks", tasks_.string(),
+                           "--trajectories", traj, "--json", results});
+  ASSERT_EQ(e.code, 0) << e.describe();
+  EXPECT_NE(e.out.find("episodes 2"), std::string::npos) << e.describe();
+  const json j = json::parse(slurp(results));
+  const json& summary = j.at("summary");
+  EXPECT_DOUBLE_EQ(summary.at("success_rate").get<double>(), 1.0) << summary.dump();
+  EXPECT_EQ(summary.at("episodes"), 2);
+  ASSERT_TRUE(j.at("episodes").is_array());
+  EXPECT_EQ(j["episodes"].size(), 2u);
+}
+
+TEST_F(Cli, StopBaselineFailsTheFourMetreTask) {
+  const std::string traj = (dir_ / "stop.json").string();
+  const RunResult b = run({"baseline", "--agent", "stop", "--graphs", graphs_.string(), "--tasks",
+                           tasks_.string(), "--out", traj});
+  ASSERT_EQ(b.code, 0) << b.describe();
+  const std::string results = (dir_ / "stop_results.json").string();
+  const RunResult e = run({"eval", "--graphs", graphs_.string(), "--tasks", tasks_.string(),
+                           "--trajectories", traj, "--json", results});
+  ASSERT_EQ(e.code, 0) << e.describe();
+  const json j = json::parse(slurp(results));
+  EXPECT_DOUBLE_EQ(j.at("summary").at("success_rate").get<double>(), 0.0);
+}
+
+TEST_F(Cli, UnknownBaselineAgentListsTheNames) {
+  const RunResult r = run({"baseline", "--agent", "nosuch", "--graphs", graphs_.string(), "--tasks",
+                           tasks_.string(), "--out", (dir_ / "t.json").string()});
+  const std::string line = expectOneErrorLine(r);
+  EXPECT_NE(line.find("nosuch"), std::string::npos) << line;
+  EXPECT_NE(line.find("shortest, random or stop"), std::string::npos) << line;
+  EXPECT_FALSE(fs::exists(dir_ / "t.json"));
+}
+
+TEST_F(Cli, EvalMissingConnectivityFolderIsNamed) {
+  const std::string missing = (dir_ / "no_such_connectivity").string();
+  const std::string traj = script("traj.json", "[]");
+  const RunResult r = run({"eval", "--graphs", missing, "--tasks", tasks_.string(), "--trajectories",
+                           traj});
+  const std::string line = expectOneErrorLine(r);
+  EXPECT_NE(line.find(missing), std::string::npos) << line;
+}
+
+TEST_F(Cli, BenchSimPrintsTableAndWritesJson) {
+  const std::string out = (dir_ / "bench" / "sim.json").string();
+  const RunResult r = run({"bench", "sim", "--graphs", graphs_.string(), "--seconds", "0.05", "--json", out});
+  ASSERT_EQ(r.code, 0) << r.describe();
+  EXPECT_NE(r.out.find("steps/s batch 1"), std::string::npos) << r.describe();
+  EXPECT_NE(r.out.find("steps/s batch 64"), std::string::npos) << r.describe();
+  const json j = json::parse(slurp(out));
+  EXPECT_EQ(j.at("bench"), "sim");
+  ASSERT_TRUE(j.at("figures").is_array());
+  ASSERT_FALSE(j["figures"].empty());
+  bool found = false;
+  for (const auto& f : j["figures"]) {
+    EXPECT_TRUE(f.at("value").is_number()) << f.dump();
+    if (f.at("name") == "steps/s batch 1") {
+      found = true;
+      EXPECT_GT(f["value"].get<double>(), 0.0) << f.dump();
+    }
+  }
+  EXPECT_TRUE(found) << j.dump(2);
+}
+
+TEST_F(Cli, BenchSimRejectsNonPositiveSeconds) {
+  const RunResult r = run({"bench", "sim", "--graphs", graphs_.string(), "--seconds", "0"});
+  const std::string line = expectOneErrorLine(r);
+  EXPECT_NE(line.find("--seconds"), std::string::npos) << line;
+}
+
+TEST_F(Cli, DemoRunsAndShortestSucceeds) {
+  const std::string out = (dir_ / "demo").string();
+  const RunResult r = run({"demo", "--out", out});
+  ASSERT_EQ(r.code, 0) << r.describe();
+  bool found = false;
+  for (const auto& l : lines(r.out)) {
+    std::istringstream in(l);
+    std::string agent, ne, sr;
+    in >> agent >> ne >> sr;
+    if (agent != "shortest") continue;
+    found = true;
+    EXPECT_EQ(sr, "1.000") << l;
+  }
+  EXPECT_TRUE(found) << r.describe();
+  EXPECT_TRUE(fs::is_regular_file(fs::path(out) / "results" / "shortest.json"));
+  EXPECT_TRUE(fs::is_regular_file(fs::path(out) / "connectivity" / "scans.txt"));
+}
+
+TEST_F(Cli, NoSubcommandFails) {
+  const RunResult r = run({});
+  EXPECT_NE(r.code, 0) << r.describe();
+}
+
+}  // namespace

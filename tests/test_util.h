@@ -1,0 +1,36 @@
+#pragma once
+// Helpers shared by the tests: the real data in ../shared/data and small inline graphs.
+
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace justask::testing {
+
+/// `<project>/../shared/data`.
+inline std::string sharedData() { return std::string(JUSTASK_SOURCE_DIR) + "/../shared/data"; }
+inline std::string connectivityDir() { return sharedData() + "/matterport/connectivity"; }
+inline std::string r2rDir() { return sharedData() + "/r2r"; }
+inline bool haveSharedData() {
+  return std::filesystem::exists(connectivityDir() + "/scans.txt") &&
+         std::filesystem::exists(r2rDir() + "/R2R_val_seen.json");
+}
+
+/// A fresh empty folder under the test temp dir.
+inline std::string freshDir(const std::string& name) {
+  const std::string dir = ::testing::TempDir() + "justask_" + name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+}  // namespace justask::testing
+
+/// Skips the test, visibly, when ../shared/data is absent.
+#define JUSTASK_REQUIRE_SHARED_DATA()                                                   \
+  do {                                                                                  \
+    if (!::justask::testing::haveSharedData())                                          \
+      GTEST_SKIP() << "shared data not found at " << ::justask::testing::sharedData()   \
+                   << " (real-data test skipped)";                                      \
+  } while (0)
