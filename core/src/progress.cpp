@@ -1,5 +1,6 @@
 #include "justask/core/progress.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <unistd.h>
 
@@ -38,7 +39,7 @@ void ProgressBar::finish() {
 
 void ProgressBar::draw(bool final) {
   const double t = clock_.seconds();
-  const double frac = total_ ? double(done_) / double(total_) : 1.0;
+  const double frac = total_ ? std::min(1.0, double(done_) / double(total_)) : 1.0;
   const int width = 30;
   const int fill = int(frac * width + 0.5);
   std::string bar(size_t(fill), '#');

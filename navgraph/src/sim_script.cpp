@@ -1,6 +1,7 @@
 #include "justask/navgraph/sim_script.h"
 
 #include <cstdio>
+#include <cstdlib>
 
 #include <nlohmann/json.hpp>
 

@@ -209,6 +209,18 @@ TEST(FileUtilProgress, CountsUpToTotal) {
   EXPECT_NE(err.find("20/20"), std::string::npos) << err;
 }
 
+TEST(FileUtilProgress, MoreDoneThanTotalIsClamped) {
+  ::testing::internal::CaptureStderr();
+  {
+    justask::ProgressBar bar("overshoot", 3);
+    bar.update(5);
+    bar.finish();
+  }
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("5/3"), std::string::npos) << err;
+  EXPECT_NE(err.find("[##############################]"), std::string::npos) << err;
+}
+
 TEST(FileUtilBench, PrintContainsFigureNamesAndSettings) {
   justask::BenchReport r("unit");
   r.setting("graphs", "/data/connectivity");
