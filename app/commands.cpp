@@ -9,6 +9,7 @@
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
 #include "justask/navgraph/baselines.h"
+#include "justask/navgraph/graph_stats.h"
 #include "justask/navgraph/metrics.h"
 #include "justask/navgraph/sim_script.h"
 #include "justask/navgraph/tokenizer.h"
@@ -138,6 +139,15 @@ void addVocabCommand(CLI::App& app) {
     }
     if (check->empty() && out->empty()) throw InvalidArgument("vocab: give --out and/or --coverage");
   });
+}
+
+void addNavgraphCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("navgraph", "Navigation graph tools");
+  cmd->require_subcommand(1);
+  auto* stats = cmd->add_subcommand("stats", "Counts, mean edge length, degrees and components of graphs");
+  auto graphs = std::make_shared<std::string>();
+  stats->add_option("--graphs", *graphs, "Connectivity folder or one connectivity file")->required();
+  stats->callback([=] { std::cout << formatGraphStats(computeGraphStats(*loadGraphs(*graphs))); });
 }
 
 void addBenchCommand(CLI::App& app) {

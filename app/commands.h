@@ -9,6 +9,7 @@ void addSimCommand(CLI::App& app);
 void addEvalCommand(CLI::App& app);
 void addBaselineCommand(CLI::App& app);
 void addVocabCommand(CLI::App& app);
+void addNavgraphCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
 void addDemoCommand(CLI::App& app);
 

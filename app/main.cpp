@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   justask::app::addEvalCommand(app);
   justask::app::addBaselineCommand(app);
   justask::app::addVocabCommand(app);
+  justask::app::addNavgraphCommand(app);
   justask::app::addBenchCommand(app);
   justask::app::addDemoCommand(app);
   try {

@@ -11,6 +11,7 @@ add_library(justask_navgraph STATIC
   src/baselines.cpp
   src/sim_script.cpp
   src/synthetic.cpp
+  src/graph_stats.cpp
 )
 target_include_directories(justask_navgraph PUBLIC include)
 target_link_libraries(justask_navgraph PUBLIC justask_scene justask_core)

@@ -198,3 +198,37 @@ TEST(NavGraphRealData, All90ScansLoad) {
 
 }  // namespace
 }  // namespace justask::navgraph
+
+#include "justask/navgraph/graph_stats.h"
+
+namespace justask::navgraph {
+namespace {
+
+TEST(GraphStats, CountsComponentsAndDegrees) {
+  NavGraphSet set;
+  set.add(NavGraph::parse("five", kFive, "five.json"));
+  const GraphStats st = computeGraphStats(set);
+  EXPECT_EQ(st.scans, 1);
+  EXPECT_EQ(st.viewpoints, 5);
+  EXPECT_EQ(st.included, 4);
+  EXPECT_EQ(st.edges, 3u);
+  EXPECT_NEAR(st.meanEdge, (2 + 2 + 3) / 3.0, 1e-12);
+  EXPECT_NEAR(st.meanDegree, 6 / 4.0, 1e-12);
+  EXPECT_EQ(st.maxDegree, 3);
+  EXPECT_EQ(st.components, 1);
+  EXPECT_EQ(st.isolated, 0);
+  EXPECT_NE(formatGraphStats(st).find("edges 3"), std::string::npos);
+}
+
+TEST(GraphStatsRealData, MatterportFigures) {
+  JUSTASK_REQUIRE_SHARED_DATA();
+  const GraphStats st = computeGraphStats(NavGraphSet::load(justask::testing::connectivityDir()));
+  EXPECT_EQ(st.included, 10567);
+  EXPECT_EQ(st.edges, 21468u);
+  EXPECT_NEAR(st.meanEdge, 2.27, 0.005);
+  EXPECT_NEAR(st.meanDegree, 4.06, 0.05);
+  EXPECT_EQ(st.maxDegree, 13);
+}
+
+}  // namespace
+}  // namespace justask::navgraph
