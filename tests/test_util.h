@@ -2,6 +2,7 @@
 // Helpers shared by the tests: the real data in ../shared/data and small inline graphs.
 
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -23,6 +24,17 @@ inline std::string freshDir(const std::string& name) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+/// The message of the exception of type E that `f` throws, or "no error".
+template <typename E>
+std::string messageOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const E& e) {
+    return e.what();
+  }
+  return "no error";
 }
 
 }  // namespace justask::testing

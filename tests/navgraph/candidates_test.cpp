@@ -14,11 +14,7 @@
 namespace justask::navgraph {
 namespace {
 
-std::shared_ptr<const NavGraphSet> lineSet() {
-  auto set = std::make_shared<NavGraphSet>();
-  set->add(fixtures::line());
-  return set;
-}
+using fixtures::lineSet;
 
 const CandidateView& byId(const CandidateList& list, const std::string& id) {
   for (const auto& c : list) {

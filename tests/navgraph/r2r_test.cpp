@@ -17,12 +17,6 @@
 namespace justask::navgraph {
 namespace {
 
-std::shared_ptr<const NavGraphSet> lineSet() {
-  auto set = std::make_shared<NavGraphSet>();
-  set->add(fixtures::line());
-  return set;
-}
-
 // a(0,0) - b(0,2) - c(0,4), d(3,2) beside b.
 const char* kTasks = R"([
  {"distance": 4.0, "scan": "line", "path_id": 7, "path": ["a", "b", "c"], "heading": 0.0,
@@ -31,15 +25,8 @@ const char* kTasks = R"([
   "instructions": ["Turn around and go right."]}
 ])";
 
-template <typename E>
-std::string messageOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using justask::testing::messageOf;
+using fixtures::lineSet;
 
 TEST(R2RTasks, LoadsAndExpandsEpisodes) {
   auto graphs = lineSet();

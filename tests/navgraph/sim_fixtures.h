@@ -58,4 +58,11 @@ inline std::shared_ptr<const NavGraph> randomStar(const std::string& scan, uint6
   return star(scan, around);
 }
 
+/// A set holding only line().
+inline std::shared_ptr<const NavGraphSet> lineSet() {
+  auto set = std::make_shared<NavGraphSet>();
+  set->add(line());
+  return set;
+}
+
 }  // namespace justask::navgraph::fixtures

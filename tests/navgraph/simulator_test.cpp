@@ -35,17 +35,10 @@ std::vector<std::string> ids(const SimState& s) {
   return out;
 }
 
-std::string messageOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
-}
+std::string messageOf(const std::function<void()>& f) { return justask::testing::messageOf<Error>(f); }
 
 TEST(Simulator, DiscretizedViewIndexSequence) {
-  auto sim = makeSim(setOf({fixtures::line()}), true);
+  auto sim = makeSim(fixtures::lineSet(), true);
   sim.newEpisode({"line"}, {"b"}, {0.0}, {0.0});
   const SimState& s = sim.getState()[0];
   EXPECT_EQ(s.viewIndex, 12);
@@ -81,7 +74,7 @@ TEST(Simulator, DiscretizedViewIndexSequence) {
 }
 
 TEST(Simulator, DiscretizedNewEpisodeSnaps) {
-  auto sim = makeSim(setOf({fixtures::line()}), true);
+  auto sim = makeSim(fixtures::lineSet(), true);
   struct Case {
     double heading, elevation, wantHeading;
     int wantView;
@@ -105,7 +98,7 @@ TEST(Simulator, DiscretizedNewEpisodeSnaps) {
 }
 
 TEST(Simulator, ContinuousWrapsAndClamps) {
-  auto sim = makeSim(setOf({fixtures::line()}), false);
+  auto sim = makeSim(fixtures::lineSet(), false);
   sim.newEpisode({"line"}, {"a"}, {-0.5}, {2.0});
   const SimState& s = sim.getState()[0];
   EXPECT_NEAR(s.heading, 2 * kPi - 0.5, 1e-12);
@@ -121,7 +114,7 @@ TEST(Simulator, ContinuousWrapsAndClamps) {
 }
 
 TEST(Simulator, NavigableFieldOfViewAndMoves) {
-  auto sim = makeSim(setOf({fixtures::line()}), true);
+  auto sim = makeSim(fixtures::lineSet(), true);
   // At b looking +y: c straight ahead; a behind and d at 90 degrees are outside +-40.
   sim.newEpisode({"line"}, {"b"}, {0.0}, {0.0});
   const SimState& s = sim.getState()[0];
@@ -154,7 +147,7 @@ TEST(Simulator, WiderCameraSeesMore) {
   cfg.discretized = true;
   cfg.camera.width = 1920;  // vfov 60 * 4 / 2 = 120 degrees half-angle: d (90 degrees) is in
   cfg.camera.height = 480;
-  Simulator sim(setOf({fixtures::line()}), cfg);
+  Simulator sim(fixtures::lineSet(), cfg);
   sim.newEpisode({"line"}, {"b"}, {0.0}, {0.0});
   EXPECT_EQ(ids(sim.getState()[0]), (std::vector<std::string>{"b", "c", "d"}));
 }
@@ -210,7 +203,7 @@ TEST(Simulator, RelativeCoordinatesReconstructTargets) {
 }
 
 TEST(Simulator, BadInputGivesClearErrors) {
-  auto sim = makeSim(setOf({fixtures::line()}), true);
+  auto sim = makeSim(fixtures::lineSet(), true);
   EXPECT_EQ(messageOf([&] { sim.makeAction(0, 0, 0, 0); }), "makeAction called before newEpisode");
   sim.newEpisode({"line"}, {"b"}, {0.0}, {0.0});
   EXPECT_EQ(messageOf([&] { sim.makeAction(0, 2, 0, 0); }),
@@ -229,10 +222,10 @@ TEST(Simulator, BadInputGivesClearErrors) {
   EXPECT_EQ(sim.getState()[0].step, 0);
   SimulatorConfig bad;
   bad.camera.vfov = 0;
-  EXPECT_NE(messageOf([&] { Simulator(setOf({fixtures::line()}), bad); }).find("vfov"), std::string::npos);
+  EXPECT_NE(messageOf([&] { Simulator(fixtures::lineSet(), bad); }).find("vfov"), std::string::npos);
   bad = {};
   bad.camera.width = -3;
-  EXPECT_NE(messageOf([&] { Simulator(setOf({fixtures::line()}), bad); }).find("-3x480"), std::string::npos);
+  EXPECT_NE(messageOf([&] { Simulator(fixtures::lineSet(), bad); }).find("-3x480"), std::string::npos);
 }
 
 TEST(Simulator, BatchesAreIndependentAndRandomEpisodesAreSeeded) {
