@@ -1,6 +1,6 @@
 // The layering rules of docs/ARCHITECTURE.md, checked on the source tree: no module includes
-// the headers of a module above it, only agent/ and train/ include torch, and only renderer/
-// includes GL/EGL/OSMesa/Embree headers.
+// the headers of a module above it, only agent/ and train/ include torch, only renderer/
+// includes GL/EGL/OSMesa headers, and only scene/ and renderer/ include Embree.
 
 #include <gtest/gtest.h>
 
@@ -64,10 +64,14 @@ std::string backendViolation(const std::string& module, const std::string& heade
   if (torch && module != "agent" && module != "train") {
     return "torch is included only in agent/ and train/";
   }
-  const bool render = startsWith(header, "GL/") || startsWith(header, "EGL/") ||
-                      startsWith(header, "GLES") || startsWith(header, "OSMesa/") ||
-                      startsWith(header, "embree3/") || startsWith(header, "embree4/");
-  if (render && module != "renderer") return "GL/EGL/OSMesa/Embree are included only in renderer/";
+  const bool gl = startsWith(header, "GL/") || startsWith(header, "EGL/") ||
+                  startsWith(header, "GLES") || startsWith(header, "OSMesa/");
+  if (gl && module != "renderer") return "GL/EGL/OSMesa are included only in renderer/";
+  // Embree: the scene's ray queries and the ray-cast renderer.
+  const bool embree = startsWith(header, "embree3/") || startsWith(header, "embree4/");
+  if (embree && module != "scene" && module != "renderer") {
+    return "Embree is included only in scene/ and renderer/";
+  }
   return "";
 }
 
@@ -185,6 +189,7 @@ TEST(Layering, FakeTreeWithViolationsIsReported) {
   t.write("core/include/justask/core/bad.h", "#pragma once\n  #  include <justask/scene/s.h>\n");
   t.write("bench/b.cpp", "#include \"justask/app/commands.h\"\n");
   t.write("scene/src/draw.cpp", "#include \"GL/gl.h\"\n#include <embree3/rtcore.h>\n");
+  t.write("navgraph/src/rays.cpp", "#include <embree3/rtcore.h>\n");
   t.write("features/src/t.cc", "#include <ATen/Tensor.h>\n");
   const auto findings = findUpwardIncludes(t.root());
   const std::string all = joinLines(findings);
@@ -195,7 +200,8 @@ TEST(Layering, FakeTreeWithViolationsIsReported) {
       << all;
   EXPECT_TRUE(contains(findings, "bench/b.cpp:1: includes justask/app (layer above bench)")) << all;
   EXPECT_TRUE(contains(findings, "scene/src/draw.cpp:1: includes \"GL/gl.h\"")) << all;
-  EXPECT_TRUE(contains(findings, "scene/src/draw.cpp:2: includes <embree3/rtcore.h>")) << all;
+  EXPECT_FALSE(contains(findings, "scene/src/draw.cpp:2: includes <embree3/rtcore.h>")) << all;
+  EXPECT_TRUE(contains(findings, "navgraph/src/rays.cpp:1: includes <embree3/rtcore.h>")) << all;
   EXPECT_TRUE(contains(findings, "features/src/t.cc:1: includes <ATen/Tensor.h>")) << all;
   // The allowed includes of the same files are not reported.
   EXPECT_FALSE(contains(findings, "navgraph/src/x.cpp:2")) << all;
