@@ -148,6 +148,7 @@ void addNavgraphCommand(CLI::App& app) {
   auto graphs = std::make_shared<std::string>();
   stats->add_option("--graphs", *graphs, "Connectivity folder or one connectivity file")->required();
   stats->callback([=] { std::cout << formatGraphStats(computeGraphStats(*loadGraphs(*graphs))); });
+  addNavgraphBuildCommand(*cmd);
 }
 
 void addBenchCommand(CLI::App& app) {

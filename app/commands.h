@@ -10,6 +10,11 @@ void addEvalCommand(CLI::App& app);
 void addBaselineCommand(CLI::App& app);
 void addVocabCommand(CLI::App& app);
 void addNavgraphCommand(CLI::App& app);
+/// `navgraph build`, added under the `navgraph` subcommand.
+void addNavgraphBuildCommand(CLI::App& navgraph);
+void addSceneCommand(CLI::App& app);
+void addTasksCommand(CLI::App& app);
+void addDatasetCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
 void addDemoCommand(CLI::App& app);
 

@@ -15,7 +15,10 @@ int main(int argc, char** argv) {
   justask::app::addEvalCommand(app);
   justask::app::addBaselineCommand(app);
   justask::app::addVocabCommand(app);
+  justask::app::addSceneCommand(app);
   justask::app::addNavgraphCommand(app);
+  justask::app::addTasksCommand(app);
+  justask::app::addDatasetCommand(app);
   justask::app::addBenchCommand(app);
   justask::app::addDemoCommand(app);
   try {

@@ -12,6 +12,9 @@ add_library(justask_navgraph STATIC
   src/sim_script.cpp
   src/synthetic.cpp
   src/graph_stats.cpp
+  src/graph_builder.cpp
+  src/task_generator.cpp
+  src/dataset.cpp
 )
 target_include_directories(justask_navgraph PUBLIC include)
 target_link_libraries(justask_navgraph PUBLIC justask_scene justask_core)

@@ -14,6 +14,8 @@ add_library(justask_scene STATIC
   src/ray_caster.cpp
   src/textures.cpp
   src/procedural_house.cpp
+  src/mesh_builder.cpp
+  src/furniture.cpp
   src/scene_export.cpp
 )
 target_include_directories(justask_scene PUBLIC include)

@@ -9,9 +9,15 @@ add_executable(justask_tests
   navgraph/candidates_test.cpp
   navgraph/r2r_test.cpp
   navgraph/tokenizer_test.cpp
+  navgraph/graph_builder_test.cpp
+  navgraph/task_generator_test.cpp
+  scene/loader_test.cpp
+  scene/procedural_test.cpp
+  scene/furniture_export_test.cpp
+  scene/ray_caster_test.cpp
   app/cli_test.cpp
 )
-target_link_libraries(justask_tests PRIVATE justask_navgraph justask_core GTest::gtest_main)
+target_link_libraries(justask_tests PRIVATE justask_navgraph justask_scene justask_core GTest::gtest_main)
 target_include_directories(justask_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(justask_tests PRIVATE
   JUSTASK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
