@@ -1,4 +1,4 @@
-#include "mesh_builder.h"
+#include "justask/scene/mesh_builder.h"
 
 #include <cmath>
 

@@ -1,5 +1,5 @@
 #pragma once
-// Private helper of the procedural generators: appends parametric shapes to a Scene with
+// Appends parametric shapes to a Scene with
 // their material and semantic ids. Frame: z-up, metres. UVs are in metres / uvScale, so a
 // texture tiles once every `uvScale` metres.
 
