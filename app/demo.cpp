@@ -1,19 +1,20 @@
-// `justask demo`: the main job on the embedded default. Until the procedural houses land it
-// makes small synthetic graphs, writes them in the Matterport layout, samples R2R-style tasks,
-// runs the baseline agents through the simulator and scores them.
+// `justask demo`: the main job on the embedded default, the procedural houses. Builds the
+// default dataset once (resumable, reused afterwards), plays a scripted episode through the
+// simulator, runs the baseline agents on the unseen houses and scores them.
 
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <sstream>
 
 #include "commands.h"
+#include "justask/core/error.h"
 #include "justask/core/file_util.h"
 #include "justask/navgraph/baselines.h"
+#include "justask/navgraph/dataset.h"
+#include "justask/navgraph/graph_stats.h"
 #include "justask/navgraph/metrics.h"
 #include "justask/navgraph/sim_script.h"
-#include "justask/navgraph/synthetic.h"
 
 namespace justask::app {
 
@@ -21,72 +22,72 @@ using namespace justask::navgraph;
 
 namespace {
 
-void runDemo(const std::string& out, uint64_t seed) {
-  const std::string conn = joinPath(out, "connectivity");
-  const std::string tasksFile = joinPath(out, "tasks/R2R_demo.json");
-  std::cout << "== 1. synthetic scans -> " << conn << "\n";
-  std::string scanList;
-  TaskSet tasks;
-  const int kScans = 3, kTasksPerScan = 20;
-  for (int s = 0; s < kScans; ++s) {
-    const std::string scan = "demo" + std::to_string(s);
-    auto g = makeSyntheticGraph(scan, seed * 1000 + uint64_t(s), 3 + s, 2);
-    writeFileAtomic(joinPath(conn, scan + "_connectivity.json"), g->toJson());
-    scanList += scan + "\n";
-    sampleSyntheticTasks(*g, kTasksPerScan, seed * 77 + uint64_t(s), tasks, 1000 * (s + 1));
-  }
-  writeFileAtomic(joinPath(conn, "scans.txt"), scanList);
-  tasks.save(tasksFile);
+struct DemoOptions {
+  std::string out = "demo-out";
+  uint64_t seed = 1;
+  int houses = 30;
+  int paths = 60;
+};
+
+void runDemo(const DemoOptions& d) {
+  const std::string data = joinPath(d.out, "dataset");
+  std::cout << "== 1. procedural dataset -> " << data << " (built once, then reused)\n";
+  DatasetOptions o;
+  o.out = data;
+  o.seed = d.seed;
+  o.unseenHouses = std::max(2, (d.houses + 2) / 5);
+  o.trainHouses = d.houses - o.unseenHouses;
+  o.pathsPerHouse = d.paths;
+  std::cout << formatDatasetSummary(generateDataset(o));
 
   // From here on everything reads the files back, as a user's run would.
+  const std::string conn = joinPath(data, "connectivity");
   auto graphs = std::make_shared<const NavGraphSet>(NavGraphSet::load(conn));
-  const TaskSet loaded = TaskSet::load(tasksFile, graphs.get());
-  int vps = 0;
-  size_t edges = 0;
-  for (int s = 0; s < graphs->size(); ++s) {
-    vps += graphs->at(s).numIncluded();
-    edges += graphs->at(s).edges().size();
-  }
-  std::cout << "   " << graphs->size() << " scans, " << vps << " included viewpoints, " << edges
-            << " edges; " << loaded.episodes().size() << " episodes in " << tasksFile << "\n";
+  const std::string split = joinPath(data, "tasks/R2R_val_unseen.json");
+  const TaskSet tasks = TaskSet::load(split, graphs.get());
 
   std::cout << "== 2. simulator: one scripted episode (justask sim)\n";
-  const auto& first = loaded.tasks().front();
+  const auto& first = tasks.tasks().front();
   std::ostringstream script;
   script << "{\"mode\":\"discrete\",\"scan\":\"" << first.scan << "\",\"viewpoint\":\"" << first.path[0]
          << "\",\"heading\":" << first.heading
-         << ",\"elevation\":0,\"actions\":[{\"index\":0,\"heading\":1,\"elevation\":0},{\"index\":1,"
-            "\"heading\":0,\"elevation\":0}]}\n";
+         << ",\"elevation\":0,\"actions\":[{\"index\":0,\"heading\":1,\"elevation\":0}]}\n";
   std::istringstream in(script.str());
   std::ostringstream states;
   runSimScript(graphs, in, "<demo script>", states, CameraConfig{});
   std::cout << states.str();
+  std::cout << "   instruction: " << first.instructions.front() << "\n";
 
-  std::cout << "== 3. baseline agents, scored (justask baseline / justask eval)\n";
+  std::cout << "== 3. baseline agents on val_unseen (" << tasks.episodes().size()
+            << " episodes; justask baseline / justask eval)\n";
   std::printf("   %-9s %7s %7s %7s %7s %7s %7s %7s\n", "agent", "NE", "SR", "OSR", "TL", "SPL", "nDTW", "steps");
-  Evaluator ev(*graphs, loaded);
+  Evaluator ev(*graphs, tasks);
   for (const char* name : {"shortest", "random", "stop"}) {
-    const auto trajs = runBaseline(parseBaselineAgent(name), graphs, loaded, seed);
-    const std::string file = joinPath(out, std::string("trajectories/") + name + ".json");
+    const auto trajs = runBaseline(parseBaselineAgent(name), graphs, tasks, d.seed);
+    const std::string file = joinPath(d.out, std::string("trajectories/") + name + ".json");
     writeTrajectories(file, trajs);
     const auto scores = ev.scoreAll(readTrajectories(file));
     const auto m = Evaluator::summarize(scores);
-    writeFileAtomic(joinPath(out, std::string("results/") + name + ".json"), scoresToJson(m, scores));
+    writeFileAtomic(joinPath(d.out, std::string("results/") + name + ".json"), scoresToJson(m, scores));
     std::printf("   %-9s %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f %7.2f\n", name, m.navError, m.successRate,
                 m.oracleSuccessRate, m.length, m.spl, m.ndtw, m.steps);
   }
-  std::cout << "done: files under " << out << "\n";
+  std::cout << "done: files under " << d.out << "\n";
 }
 
 }  // namespace
 
 void addDemoCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand("demo", "Run the main job on the embedded default data");
-  auto out = std::make_shared<std::string>("demo-out");
-  auto seed = std::make_shared<uint64_t>(1);
-  cmd->add_option("--out", *out, "Output folder")->capture_default_str();
-  cmd->add_option("--seed", *seed, "Seed of the synthetic scans and tasks")->capture_default_str();
-  cmd->callback([=] { runDemo(*out, *seed); });
+  auto* cmd = app.add_subcommand("demo", "Run the main job on the embedded default (procedural houses)");
+  auto d = std::make_shared<DemoOptions>();
+  cmd->add_option("--out", d->out, "Output folder")->capture_default_str();
+  cmd->add_option("--seed", d->seed, "Seed of the dataset and the random agent")->capture_default_str();
+  cmd->add_option("--houses", d->houses, "Houses in the dataset (a fifth unseen)")->capture_default_str();
+  cmd->add_option("--paths", d->paths, "Paths per house")->capture_default_str();
+  cmd->callback([=] {
+    if (d->houses < 3) throw InvalidArgument("--houses must be at least 3, got " + std::to_string(d->houses));
+    runDemo(*d);
+  });
 }
 
 }  // namespace justask::app

@@ -10,7 +10,6 @@ add_library(justask_navgraph STATIC
   src/teacher.cpp
   src/baselines.cpp
   src/sim_script.cpp
-  src/synthetic.cpp
   src/graph_stats.cpp
   src/graph_builder.cpp
   src/task_generator.cpp

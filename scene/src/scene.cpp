@@ -75,6 +75,16 @@ void Scene::finalize() {
   for (const auto& p : positions) bounds.extend(p);
 }
 
+Vec3f meanColor(const Texture& t) {
+  double sum[3] = {0, 0, 0};
+  const size_t n = size_t(t.width) * size_t(t.height);
+  for (size_t i = 0; i < n && 3 * i + 2 < t.rgb.size(); ++i) {
+    for (int c = 0; c < 3; ++c) sum[c] += t.rgb[3 * i + size_t(c)];
+  }
+  if (n == 0) return {0.8f, 0.8f, 0.8f};
+  return {float(sum[0] / (255.0 * double(n))), float(sum[1] / (255.0 * double(n))), float(sum[2] / (255.0 * double(n)))};
+}
+
 std::string semanticMeshName(const SemanticIds& ids) {
   return "sem_c" + std::to_string(ids.category) + "_i" + std::to_string(ids.instance) + "_r" +
          std::to_string(ids.room);

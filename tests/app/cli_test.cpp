@@ -330,7 +330,7 @@ TEST_F(Cli, BenchSimRejectsNonPositiveSeconds) {
 
 TEST_F(Cli, DemoRunsAndShortestSucceeds) {
   const std::string out = (dir_ / "demo").string();
-  const RunResult r = run({"demo", "--out", out});
+  const RunResult r = run({"demo", "--out", out, "--houses", "3", "--paths", "6"});
   ASSERT_EQ(r.code, 0) << r.describe();
   bool found = false;
   for (const auto& l : lines(r.out)) {
@@ -343,7 +343,8 @@ TEST_F(Cli, DemoRunsAndShortestSucceeds) {
   }
   EXPECT_TRUE(found) << r.describe();
   EXPECT_TRUE(fs::is_regular_file(fs::path(out) / "results" / "shortest.json"));
-  EXPECT_TRUE(fs::is_regular_file(fs::path(out) / "connectivity" / "scans.txt"));
+  EXPECT_TRUE(fs::is_regular_file(fs::path(out) / "dataset" / "connectivity" / "scans.txt"));
+  EXPECT_TRUE(fs::is_regular_file(fs::path(out) / "dataset" / "tasks" / "R2R_val_unseen.json"));
 }
 
 TEST_F(Cli, NoSubcommandFails) {

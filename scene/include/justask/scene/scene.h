@@ -33,6 +33,9 @@ struct Texture {
   std::vector<uint8_t> rgb;  ///< width * height * 3
 };
 
+/// Mean colour of a texture, linear RGB in [0, 1] (0.8 grey for an empty texture).
+Vec3f meanColor(const Texture& t);
+
 struct Material {
   std::string name;
   Vec3f diffuse{0.8f, 0.8f, 0.8f};  ///< linear RGB in [0, 1], used when there is no texture

@@ -1,0 +1,73 @@
+#pragma once
+// Ray queries over a Scene with Embree 3: closest hit with semantic ids, occlusion, floors
+// under a point and the robot's clearance sweep. Used by the graph builder, the task
+// generator and the ray-cast renderer. Frame: z-up, metres (the Scene's world frame).
+
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+#include "justask/scene/scene.h"
+
+namespace justask::scene {
+
+/// The result of one ray.
+struct RayHit {
+  bool hit = false;
+  float distance = 0;   ///< metres from the origin along the normalised direction
+  Vec3f point;          ///< world hit point, metres
+  Vec3f normal;         ///< geometric normal, unit, facing the ray origin
+  bool frontFace = false;  ///< the ray hit the side the triangle's counter-clockwise winding faces
+  int triangle = -1;    ///< triangle index into Scene::indices / 3
+  SemanticIds semantics;  ///< Scene::triangleSemantics of that triangle (defaults when absent)
+};
+
+/// A BVH over a Scene's triangles (two-sided, robust traversal). Immutable after construction;
+/// every query is const and thread-safe.
+class RayCaster {
+ public:
+  /// Builds the BVH once. Throws justask::Error with Embree's message when Embree fails.
+  explicit RayCaster(std::shared_ptr<const Scene> scene);
+  ~RayCaster();
+  RayCaster(const RayCaster&) = delete;
+  RayCaster& operator=(const RayCaster&) = delete;
+
+  /// Nearest hit along origin + t * normalize(dir), t in (tnear, tfar) metres. A zero `dir`
+  /// gives no hit.
+  RayHit closestHit(const Vec3f& origin, const Vec3f& dir, float tnear = 0.0f, float tfar = 1e30f) const;
+  /// Whether any triangle blocks the open segment from -> to (1 mm trimmed at both ends).
+  bool occluded(const Vec3f& from, const Vec3f& to) const;
+  /// Whether any triangle blocks origin + t * normalize(dir), t in (tnear, tfar) metres.
+  bool occludedRay(const Vec3f& origin, const Vec3f& dir, float tnear, float tfar) const;
+  /// z (metres) of every surface under (x, y) below `topZ` whose normal, turned towards the
+  /// sky, has z >= minNormalZ; top to bottom, coincident surfaces (within 1 mm) merged.
+  std::vector<float> floorsBelow(float x, float y, float topZ, float minNormalZ = 0.7f) const;
+  /// The hits behind floorsBelow() (same order and merging), with their winding and semantics.
+  std::vector<RayHit> surfacesBelow(float x, float y, float topZ, float minNormalZ = 0.7f) const;
+  /// Whether the robot (an upright cylinder of `radius` and `bodyHeight`, metres) can stand
+  /// on the floor point `floor`: nothing between floor + 5 cm and floor + bodyHeight above it,
+  /// nothing within `radius` horizontally between maxStep and bodyHeight above the floor (eight
+  /// spokes and a 16-sided rim at four heights), and floor (within +-maxStep) under eight points
+  /// of its footprint's rim.
+  bool standable(const Vec3f& floor, float radius, float bodyHeight, float maxStep) const;
+  /// Whether the robot can travel straight from floor point A to floor point B (metres): along
+  /// five lines at lateral offsets -radius..+radius the floor (sampled every 0.1 m) exists and
+  /// never changes by more than maxStep between neighbouring samples, nothing lies between
+  /// maxStep and bodyHeight above it (sloped rays at four heights following the floor, plus
+  /// an upward ray per sample), and both endpoints have `radius` clearance around them.
+  bool clearSweep(const Vec3f& floorA, const Vec3f& floorB, float radius, float bodyHeight,
+                  float maxStep) const;
+  /// Many rays at once (ray streams, coherent flag): hits[i] = closestHit(origins[i], dirs[i],
+  /// 0, tfar). For the ray-cast renderer.
+  void intersect(const Vec3f* origins, const Vec3f* dirs, size_t count, RayHit* hits,
+                 float tfar = 1e30f) const;
+
+  const Scene& scene() const;
+  std::shared_ptr<const Scene> sharedScene() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace justask::scene
