@@ -78,10 +78,10 @@ void runBuild(const BuildArgs& a) {
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "walkable %.1f m^2 in %d region(s) (%d dropped), %d cells; candidate edges %d, pruned %d, "
-                "repair viewpoints %d\n"
+                "repair viewpoints %d, stranded viewpoints dropped %d\n"
                 "time: load %.2f s, build %.2f s (grid %.2f, sampling %.2f, edges %.2f, visibility %.2f)\n",
                 r.walkableArea, r.regions, r.droppedRegions, r.walkableCells, r.candidateEdges, r.prunedEdges,
-                r.repairViewpoints, loadSeconds, r.seconds, r.gridSeconds, r.samplingSeconds, r.edgeSeconds,
+                r.repairViewpoints, r.strandedViewpoints, loadSeconds, r.seconds, r.gridSeconds, r.samplingSeconds, r.edgeSeconds,
                 r.visibleSeconds);
   std::cout << buf << "wrote " << path << "\n";
 }

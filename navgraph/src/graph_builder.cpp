@@ -405,6 +405,37 @@ int repair(const BuildContext& c, const WalkGraph& g, Draft& d) {
   return added;
 }
 
+// Drops pieces of at most `maxSize` viewpoints that are not their region's largest piece.
+// Returns the number of viewpoints dropped.
+int dropStranded(Draft& d, int maxSize) {
+  const std::vector<int> comp = componentsOf(d);
+  std::map<int, int> size;
+  for (int c : comp) ++size[c];
+  std::map<int, int> largest;  // region -> its largest piece
+  for (size_t v = 0; v < comp.size(); ++v) {
+    auto [it, fresh] = largest.emplace(d.region[v], comp[v]);
+    if (!fresh && size[comp[v]] > size[it->second]) it->second = comp[v];
+  }
+  std::vector<int> renumber(comp.size(), -1);
+  Draft kept;
+  for (size_t v = 0; v < comp.size(); ++v) {
+    if (comp[v] != largest[d.region[v]] && size[comp[v]] <= maxSize) continue;
+    renumber[v] = int(kept.node.size());
+    kept.node.push_back(d.node[v]);
+    kept.region.push_back(d.region[v]);
+  }
+  kept.adj.resize(kept.node.size());
+  for (size_t v = 0; v < comp.size(); ++v) {
+    if (renumber[v] < 0) continue;
+    for (int b : d.adj[v]) {
+      if (renumber[size_t(b)] >= 0) kept.adj[size_t(renumber[v])].insert(renumber[size_t(b)]);
+    }
+  }
+  const int dropped = int(d.node.size() - kept.node.size());
+  d = std::move(kept);
+  return dropped;
+}
+
 // Drops redundant edges (see GraphBuildOptions::pruneAngle, maxDegree) without changing
 // connectivity. Returns the number removed.
 int prune(const std::vector<Vec3f>& cams, std::vector<std::set<int>>& adj, double pruneAngleDeg,
@@ -658,6 +689,7 @@ GraphBuildResult buildNavGraph(const RayCaster& rays, const scene::Robot& robot,
     }
   }
   if (o.repair) r.repairViewpoints = repair(c, g, d);
+  if (o.maxStranded > 0) r.strandedViewpoints = dropStranded(d, o.maxStranded);
   const int n = int(d.node.size());
   for (const auto& a : d.adj) r.candidateEdges += int(a.size());
   r.candidateEdges /= 2;

@@ -201,9 +201,15 @@ Built describe(const PathFacts& f, const Scene& scene, Style style, std::mt19937
   // Start: face the first edge.
   if (std::abs(f.turns[0]) > kPi / 6 && style != Style::Landmarks) clauses.push_back(turnPhrase(f.turns[0], rng));
   bool stairsSaid = false;
+  size_t lastTurn = size_t(-2);  // index of the last turn clause
+  if (!clauses.empty()) lastTurn = 0;
   for (size_t i = 0; i + 1 < n; ++i) {
     const int here = f.rooms[i], next = f.rooms[i + 1];
-    if (i > 0 && std::abs(f.turns[i]) > kPi / 4 && style == Style::Detailed) clauses.push_back(turnPhrase(f.turns[i], rng));
+    // A turn, unless the previous clause was one too ("take a right and go right").
+    if (i > 0 && std::abs(f.turns[i]) > kPi / 4 && style == Style::Detailed && lastTurn + 1 != clauses.size()) {
+      clauses.push_back(turnPhrase(f.turns[i], rng));
+      lastTurn = clauses.size() - 1;
+    }
     if (std::abs(f.climbs[i]) > 0.5) {
       if (!stairsSaid) {
         clauses.push_back(f.climbs[i] > 0 ? pick<std::string>({"go up the stairs", "walk up the stairs", "climb the stairs"}, rng)
@@ -244,7 +250,17 @@ Built describe(const PathFacts& f, const Scene& scene, Style style, std::mt19937
     clauses.push_back(pick<std::string>({"stop next to the ", "wait by the ", "stop in front of the ", "stop near the "}, rng) +
                       object(goalObject));
   } else if (goalRoom >= 0) {
-    clauses.push_back(pick<std::string>({"stop in the ", "wait in the ", "stop once you are in the "}, rng) + room(goalRoom));
+    if (scene.rooms[size_t(goalRoom)].code == 's') {
+      // A stairwell is not a room one stops "in": its top or bottom.
+      double climb = 0;
+      for (double c : f.climbs) climb += c;
+      room(goalRoom);
+      clauses.push_back(climb > 0.5    ? pick<std::string>({"stop at the top of the stairs", "wait at the top of the stairs"}, rng)
+                        : climb < -0.5 ? pick<std::string>({"stop at the bottom of the stairs", "wait at the bottom of the stairs"}, rng)
+                                       : pick<std::string>({"stop next to the stairs", "wait by the stairs"}, rng));
+    } else {
+      clauses.push_back(pick<std::string>({"stop in the ", "wait in the ", "stop once you are in the "}, rng) + room(goalRoom));
+    }
   } else {
     clauses.push_back(pick<std::string>({"stop there", "wait there", "stop"}, rng));
   }

@@ -40,6 +40,8 @@ struct GraphBuildOptions {
   /// both ends keep more than max(2, pruneAboveDegree) edges and the graph stays connected.
   int maxDegree = 8;
   bool repair = true;           ///< add viewpoints along walkable paths that join graph pieces of one region
+  int maxStranded = 2;          ///< pieces of at most this many viewpoints that repair could not join to
+                                ///< their region's largest piece are dropped (pockets between furniture)
   int threads = 0;              ///< worker threads, 0 = all cores (the result does not depend on it)
   bool progress = false;        ///< progress bar on stderr
 };
@@ -55,6 +57,7 @@ struct GraphBuildResult {
   int candidateEdges = 0;             ///< viewpoint pairs within maxEdge that passed the sweep
   int prunedEdges = 0;                ///< candidate edges removed by pruning
   int repairViewpoints = 0;           ///< viewpoints added to join graph pieces
+  int strandedViewpoints = 0;         ///< viewpoints dropped in small pieces repair could not join
   int components = 0;                 ///< connected components of the final graph
   double seconds = 0;                 ///< total build time
   double gridSeconds = 0, samplingSeconds = 0, edgeSeconds = 0, visibleSeconds = 0;
