@@ -167,6 +167,7 @@ void addBenchCommand(CLI::App& app) {
     r.print(std::cout);
     if (!json->empty()) r.writeJson(*json);
   });
+  addRenderBenchCommand(*bench);
 }
 
 }  // namespace justask::app

@@ -16,6 +16,10 @@ void addSceneCommand(CLI::App& app);
 void addTasksCommand(CLI::App& app);
 void addDatasetCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
+/// `bench render`, added under the `bench` subcommand.
+void addRenderBenchCommand(CLI::App& bench);
+void addRenderCommands(CLI::App& app);
+void addDoctorCommand(CLI::App& app);
 void addDemoCommand(CLI::App& app);
 
 }  // namespace justask::app

@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   justask::app::addNavgraphCommand(app);
   justask::app::addTasksCommand(app);
   justask::app::addDatasetCommand(app);
+  justask::app::addRenderCommands(app);
+  justask::app::addDoctorCommand(app);
   justask::app::addBenchCommand(app);
   justask::app::addDemoCommand(app);
   try {

@@ -15,9 +15,14 @@ add_executable(justask_tests
   scene/procedural_test.cpp
   scene/furniture_export_test.cpp
   scene/ray_caster_test.cpp
+  renderer/camera_image_test.cpp
+  renderer/gl_test.cpp
+  renderer/embree_test.cpp
+  renderer/agreement_test.cpp
+  renderer/panorama_snapshot_test.cpp
   app/cli_test.cpp
 )
-target_link_libraries(justask_tests PRIVATE justask_navgraph justask_scene justask_core GTest::gtest_main)
+target_link_libraries(justask_tests PRIVATE justask_renderer justask_navgraph justask_scene justask_core GTest::gtest_main)
 target_include_directories(justask_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(justask_tests PRIVATE
   JUSTASK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
