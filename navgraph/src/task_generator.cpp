@@ -220,15 +220,18 @@ Built describe(const PathFacts& f, const Scene& scene, Style style, std::mt19937
     }
     if (here != next && next >= 0 && scene.rooms[size_t(next)].code != 's') {
       if (here >= 0 && i == 0 && scene.rooms[size_t(here)].code != 's' && chance(0.6, rng)) {
-        clauses.push_back(pick<std::string>({"exit the ", "walk out of the ", "leave the ", "go out of the "}, rng) + room(here));
+        clauses.push_back(pick<std::string>({"exit the ", "walk out of the ", "leave the ", "go out of the ", "head out of the ", "step out of the "}, rng) + room(here));
       }
       // "Through" only for a room the path also leaves again.
       const bool leavesAgain = std::find(f.rooms.begin() + std::ptrdiff_t(i) + 2, f.rooms.end(), next) != f.rooms.end() &&
                                f.rooms.back() != next;
       if (leavesAgain && style != Style::Landmarks && chance(0.5, rng)) {
-        clauses.push_back(pick<std::string>({"walk through the ", "go through the ", "cross the "}, rng) + room(next));
+        const bool hall = scene.rooms[size_t(next)].code == 'h';
+        clauses.push_back((hall ? pick<std::string>({"walk down the ", "go down the ", "continue down the "}, rng)
+                                : pick<std::string>({"walk through the ", "go through the ", "cross the ", "continue through the "}, rng)) +
+                          room(next));
       } else {
-        clauses.push_back(pick<std::string>({"enter the ", "go into the ", "walk into the ", "head into the "}, rng) + room(next));
+        clauses.push_back(pick<std::string>({"enter the ", "go into the ", "walk into the ", "head into the ", "step into the ", "make your way into the ", "continue into the "}, rng) + room(next));
       }
     } else if (style != Style::Rooms && i + 1 < n - 1 && passed < 2) {
       // A landmark passed on the way (not the one at the goal).
@@ -238,16 +241,16 @@ Built describe(const PathFacts& f, const Scene& scene, Style style, std::mt19937
         named.insert(o);
         categories.insert(cat);
         ++passed;
-        clauses.push_back(pick<std::string>({"walk past the ", "go past the ", "pass the "}, rng) + object(o));
+        clauses.push_back(pick<std::string>({"walk past the ", "go past the ", "pass the ", "walk by the ", "continue past the ", "move past the "}, rng) + object(o));
         break;
       }
     } else if (style == Style::Detailed && here == next && clauses.empty()) {
-      clauses.push_back(pick<std::string>({"walk straight", "go straight", "walk forward", "go forward"}, rng));
+      clauses.push_back(pick<std::string>({"walk straight", "go straight", "walk forward", "go forward", "walk ahead", "continue straight ahead", "move forward"}, rng));
     }
   }
   // The goal: its landmark, else the room.
   if (goalObject >= 0 && (style != Style::Rooms || chance(0.5, rng))) {
-    clauses.push_back(pick<std::string>({"stop next to the ", "wait by the ", "stop in front of the ", "stop near the "}, rng) +
+    clauses.push_back(pick<std::string>({"stop next to the ", "wait by the ", "stop in front of the ", "stop near the ", "wait beside the ", "stop when you reach the ", "wait once you get to the "}, rng) +
                       object(goalObject));
   } else if (goalRoom >= 0) {
     if (scene.rooms[size_t(goalRoom)].code == 's') {
@@ -259,7 +262,7 @@ Built describe(const PathFacts& f, const Scene& scene, Style style, std::mt19937
                         : climb < -0.5 ? pick<std::string>({"stop at the bottom of the stairs", "wait at the bottom of the stairs"}, rng)
                                        : pick<std::string>({"stop next to the stairs", "wait by the stairs"}, rng));
     } else {
-      clauses.push_back(pick<std::string>({"stop in the ", "wait in the ", "stop once you are in the "}, rng) + room(goalRoom));
+      clauses.push_back(pick<std::string>({"stop in the ", "wait in the ", "stop once you are in the ", "wait once you reach the ", "stop inside the "}, rng) + room(goalRoom));
     }
   } else {
     clauses.push_back(pick<std::string>({"stop there", "wait there", "stop"}, rng));

@@ -38,6 +38,8 @@ std::unique_ptr<Renderer> createRenderer(const BackendRequest& request) {
     case Backend::EGL: {
       try {
         return detail::makeEglRenderer(request);
+      } catch (const InvalidArgument&) {
+        throw;  // a device that does not exist is the caller's mistake, not a reason to fall back
       } catch (const Error& e) {
         std::fprintf(stderr, "justask: EGL unavailable (%s); falling back to OSMesa\n", e.what());
         return detail::makeOsmesaRenderer(request);

@@ -127,6 +127,8 @@ struct RayCaster::Impl {
     out.distance = rh.ray.tfar;
     out.point = add(origin, scale(dir, rh.ray.tfar));
     out.triangle = int(tri);
+    out.u = rh.hit.u;
+    out.v = rh.hit.v;
     Vec3f n = tri < faceNormals.size() ? faceNormals[tri] : Vec3f{0, 0, 0};
     if (dot(n, n) == 0.0f) {  // degenerate in float: use Embree's normal
       n = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
@@ -394,6 +396,39 @@ void RayCaster::intersect(const Vec3f* origins, const Vec3f* dirs, size_t count,
     }
     rtcIntersect1M(impl_->rtcScene, &ctx, rays, unsigned(m), sizeof(RTCRayHit));
     for (size_t i = 0; i < m; ++i) impl_->fill(rays[i], origins[begin + i], units[i], hits[begin + i]);
+  }
+}
+
+void RayCaster::intersect16(const RayPacket16& rays, PacketHit16& hits) const {
+  alignas(64) RTCRayHit16 rh;
+  constexpr size_t kBytes = 16 * sizeof(float);
+  std::memcpy(rh.ray.org_x, rays.orgX, kBytes);
+  std::memcpy(rh.ray.org_y, rays.orgY, kBytes);
+  std::memcpy(rh.ray.org_z, rays.orgZ, kBytes);
+  std::memcpy(rh.ray.dir_x, rays.dirX, kBytes);
+  std::memcpy(rh.ray.dir_y, rays.dirY, kBytes);
+  std::memcpy(rh.ray.dir_z, rays.dirZ, kBytes);
+  std::memcpy(rh.ray.tnear, rays.tnear, kBytes);
+  std::memcpy(rh.ray.tfar, rays.tfar, kBytes);
+  for (int i = 0; i < 16; ++i) {
+    rh.ray.time[i] = 0.0f;
+    rh.ray.mask[i] = 0xFFFFFFFFu;
+    rh.ray.id[i] = unsigned(i);
+    rh.ray.flags[i] = 0;
+    rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.primID[i] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+  }
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  rtcIntersect16(rays.valid, impl_->rtcScene, &ctx, &rh);
+  for (int i = 0; i < 16; ++i) {
+    const bool hit = rays.valid[i] != 0 && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+    hits.t[i] = hit ? rh.ray.tfar[i] : 0.0f;
+    hits.u[i] = rh.hit.u[i];
+    hits.v[i] = rh.hit.v[i];
+    hits.triangle[i] = hit ? int(rh.hit.primID[i]) : -1;
   }
 }
 

@@ -98,9 +98,10 @@ TEST(GraphBuilder, TwoRoomsDoorwayNotWall) {
     EXPECT_TRUE(v.included);
     EXPECT_EQ(v.id.size(), 32u);
     EXPECT_EQ(v.id.find_first_not_of("0123456789abcdef"), std::string::npos) << v.id;
-    EXPECT_EQ(v.pose[0], 1.0);
-    EXPECT_EQ(v.pose[5], 1.0);
-    EXPECT_EQ(v.pose[10], 1.0);
+    // Matterport's skybox frame: rows (-1 0 0), (0 0 -1), (0 -1 0).
+    EXPECT_EQ(v.pose[0], -1.0);
+    EXPECT_EQ(v.pose[6], -1.0);
+    EXPECT_EQ(v.pose[9], -1.0);
     EXPECT_EQ(v.pose[15], 1.0);
   }
   // Every edge that crosses the wall's plane does so inside the doorway; at least one does.

@@ -55,4 +55,18 @@ struct BackendReport {
 };
 std::vector<BackendReport> probeBackends();
 
+/// One EGL device in EGL_EXT_device_enumeration order (`justask doctor`).
+struct EglDeviceInfo {
+  int index = 0;
+  bool software = false;   ///< Mesa's software device (EGL_MESA_device_software)
+  int cudaDevice = -1;     ///< EGL_CUDA_DEVICE_NV (EGL_NV_device_cuda), -1 = not a CUDA device
+  std::string drmFile;     ///< EGL_DRM_DEVICE_FILE_EXT, "" when not reported
+  std::string extensions;  ///< the device's extension string
+  bool works = false;      ///< an OpenGL 3.3 core context could be made on it
+  std::string detail;      ///< GL_RENDERER when it works, else the reason
+};
+/// Enumerates the EGL devices and tries a context on each. Throws Error when libEGL lacks
+/// EGL_EXT_device_enumeration / EGL_EXT_platform_device.
+std::vector<EglDeviceInfo> listEglDevices();
+
 }  // namespace justask::renderer

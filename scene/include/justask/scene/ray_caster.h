@@ -20,6 +20,23 @@ struct RayHit {
   bool frontFace = false;  ///< the ray hit the side the triangle's counter-clockwise winding faces
   int triangle = -1;    ///< triangle index into Scene::indices / 3
   SemanticIds semantics;  ///< Scene::triangleSemantics of that triangle (defaults when absent)
+  float u = 0, v = 0;   ///< barycentrics: point = (1-u-v) p0 + u p1 + v p2 (the triangle's indices in order)
+};
+
+/// 16 rays as structure of arrays (one 4x4 pixel block of the ray-cast renderer). Directions
+/// need not be unit: t, tnear and tfar are in units of |dir|.
+struct alignas(64) RayPacket16 {
+  float orgX[16], orgY[16], orgZ[16];  ///< origins, metres
+  float dirX[16], dirY[16], dirZ[16];  ///< directions (any length)
+  float tnear[16], tfar[16];           ///< parameter interval
+  int valid[16];                       ///< -1 = trace this lane, 0 = leave it out
+};
+
+/// The answers to a RayPacket16; triangle -1 where nothing was hit (or the lane was invalid).
+struct alignas(64) PacketHit16 {
+  float t[16];          ///< ray parameter of the hit, units of |dir|
+  float u[16], v[16];   ///< barycentrics as RayHit::u / v
+  int triangle[16];     ///< index into Scene::indices / 3, -1 = no hit
 };
 
 /// A BVH over a Scene's triangles (two-sided, robust traversal). Immutable after construction;
@@ -61,6 +78,9 @@ class RayCaster {
   /// 0, tfar). For the ray-cast renderer.
   void intersect(const Vec3f* origins, const Vec3f* dirs, size_t count, RayHit* hits,
                  float tfar = 1e30f) const;
+  /// One packet of 16 coherent rays (rtcIntersect16), unnormalised: hits.t is the parameter
+  /// along each lane's own direction. Thread-safe.
+  void intersect16(const RayPacket16& rays, PacketHit16& hits) const;
 
   const Scene& scene() const;
   std::shared_ptr<const Scene> sharedScene() const;
