@@ -15,6 +15,11 @@
 #include "justask/navgraph/graph_stats.h"
 #include "justask/navgraph/metrics.h"
 #include "justask/navgraph/sim_script.h"
+#include "justask/navgraph/simulator.h"
+#include "justask/renderer/panorama.h"
+#include "justask/renderer/renderer.h"
+#include "justask/renderer/snapshot.h"
+#include "justask/scene/mesh_io.h"
 
 namespace justask::app {
 
@@ -71,6 +76,35 @@ void runDemo(const DemoOptions& d) {
     writeFileAtomic(joinPath(d.out, std::string("results/") + name + ".json"), scoresToJson(m, scores));
     std::printf("   %-9s %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f %7.2f\n", name, m.navError, m.successRate,
                 m.oracleSuccessRate, m.length, m.spl, m.ndtw, m.steps);
+  }
+
+  std::cout << "== 4. rendering the first episode's start (justask render) and the asking snapshot\n";
+  {
+    using namespace justask::renderer;
+    auto mesh = scene::loadScene(joinPath(data, "scans/" + first.scan + "/" + first.scan + ".glb"));
+    auto r = createRenderer(BackendRequest{});
+    r->setScene(mesh);
+    const Viewpoint& vp = graphs->get(first.scan).viewpoint(graphs->get(first.scan).index(first.path[0]));
+    const std::string dir = joinPath(d.out, "renders");
+    RenderSettings s;
+    const auto views = renderDiscretizedViews(*r, vp.position.x, vp.position.y, vp.position.z, s);
+    for (size_t i = 0; i < views.size(); ++i) {
+      writeImage(joinPath(dir, vp.id + "_" + std::to_string(i) + ".jpg"), views[i].rgb);
+    }
+    const Frame pano = renderEquirect(*r, vp.position.x, vp.position.y, vp.position.z, 2048, 1024, s);
+    writeImage(joinPath(dir, vp.id + "_equirect.jpg"), pano.rgb);
+    // What a person sees when the agent asks at the start: the view with the navigable
+    // candidates numbered as the simulator orders them.
+    SimulatorConfig cfg;
+    cfg.discretized = true;
+    Simulator sim(graphs, cfg);
+    sim.newEpisode({first.scan}, {first.path[0]}, {first.heading}, {0.0});
+    const SimState& st = sim.getState()[0];
+    const CameraPose pose{vp.position.x, vp.position.y, vp.position.z, st.heading, st.elevation};
+    const ImageRGB snap = makeSnapshot(*r, mesh, pose, s, snapshotCandidates(st.navigableLocations));
+    writeImage(joinPath(dir, vp.id + "_snapshot.png"), snap);
+    std::cout << "   " << r->description() << ": 36 views, an equirect and a snapshot with "
+              << st.navigableLocations.size() - 1 << " candidate(s) -> " << dir << "\n";
   }
   std::cout << "done: files under " << d.out << "\n";
 }

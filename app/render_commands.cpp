@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "justask/scene/robot.h"
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
 #include "justask/core/progress.h"
@@ -40,7 +41,7 @@ constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 enum class Mode { Views, Single, Equirect, Skybox };
 
 struct RenderArgs {
-  std::string scene, graph, viewpoint, dataset, out, backend = "auto", scans;
+  std::string scene, graph, viewpoint, dataset, out, backend = "auto", scans, robot;
   int views = 36;
   bool equirect = false, skybox = false, depth = false, semantic = false, unlit = false, euclidean = false,
        yUp = false;
@@ -55,6 +56,7 @@ struct RenderArgs {
   CLI::Option* elevationOpt = nullptr;
   CLI::Option* widthOpt = nullptr;
   CLI::Option* heightOpt = nullptr;
+  CLI::Option* vfovOpt = nullptr;
 
   Mode mode() const {
     int n = 0;
@@ -87,6 +89,14 @@ RenderSettings makeSettings(const RenderArgs& a, Mode mode) {
   const bool wGiven = a.widthOpt && a.widthOpt->count(), hGiven = a.heightOpt && a.heightOpt->count();
   RenderSettings s;
   int w = 640, h = 480;
+  double vfovDeg = a.vfov;
+  if (!a.robot.empty()) {
+    // The robot's camera gives the views' defaults; explicit options still win.
+    const scene::Robot robot = scene::loadRobot(a.robot);
+    w = robot.imageWidth;
+    h = robot.imageHeight;
+    if (!(a.vfovOpt && a.vfovOpt->count())) vfovDeg = robot.vfov / kDegToRad;
+  }
   if (mode == Mode::Equirect) w = 2048, h = 1024;
   if (mode == Mode::Skybox) w = h = 1024;
   if (wGiven) w = a.width;
@@ -101,7 +111,7 @@ RenderSettings makeSettings(const RenderArgs& a, Mode mode) {
   }
   s.width = w;
   s.height = h;
-  s.vfov = a.vfov * kDegToRad;
+  s.vfov = vfovDeg * kDegToRad;
   s.rgb = true;
   s.depth = a.depth;
   s.semantic = a.semantic;
@@ -205,7 +215,8 @@ void addOptions(CLI::App* cmd, RenderArgs& a) {
   cmd->add_flag("--semantic", a.semantic, "Also mpcat40 category colours");
   a.widthOpt = cmd->add_option("--width", a.width, "Image width, pixels (views 640, equirect 2048, skybox face 1024)");
   a.heightOpt = cmd->add_option("--height", a.height, "Image height, pixels (views 480, equirect 1024)");
-  cmd->add_option("--vfov", a.vfov, "Vertical field of view of views, degrees")->capture_default_str();
+  a.vfovOpt = cmd->add_option("--vfov", a.vfov, "Vertical field of view of views, degrees")->capture_default_str();
+  cmd->add_option("--robot", a.robot, "URDF robot whose camera (size, FOV) the views use by default");
   cmd->add_option("--antialias", a.antialias, "Samples per pixel side")->capture_default_str();
   cmd->add_option("--backend", a.backend, "auto, osmesa, egl or embree")->capture_default_str();
   cmd->add_flag("--unlit", a.unlit, "Albedo only (photographic meshes)");
