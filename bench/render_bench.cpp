@@ -1,4 +1,5 @@
 #include "justask/bench/render_bench.h"
+#include "justask/bench/xorshift.h"
 
 #include <algorithm>
 #include <array>
@@ -24,16 +25,6 @@ constexpr size_t kStressTriangles = 1000000;
 
 volatile size_t gSink = 0;
 
-struct XorShift {
-  uint64_t s;
-  uint64_t next() {
-    s ^= s << 13;
-    s ^= s >> 7;
-    s ^= s << 17;
-    return s;
-  }
-  double uniform() { return double(next() >> 11) * (1.0 / 9007199254740992.0); }
-};
 
 Vec3f mid(const Vec3f& a, const Vec3f& b) { return {0.5f * (a.x + b.x), 0.5f * (a.y + b.y), 0.5f * (a.z + b.z)}; }
 Vec2f mid(const Vec2f& a, const Vec2f& b) { return {0.5f * (a.x + b.x), 0.5f * (a.y + b.y)}; }

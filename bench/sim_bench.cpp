@@ -1,4 +1,5 @@
 #include "justask/bench/sim_bench.h"
+#include "justask/bench/xorshift.h"
 
 #include <algorithm>
 #include <memory>
@@ -17,16 +18,6 @@ namespace {
 // Results the compiler must not optimise away.
 volatile double gSink = 0;
 
-// Cheap deterministic random numbers, so that the measurement is the simulator's.
-struct XorShift {
-  uint64_t s;
-  uint64_t next() {
-    s ^= s << 13;
-    s ^= s >> 7;
-    s ^= s << 17;
-    return s;
-  }
-};
 
 // makeAction + getState (with the navigable list) per second, per episode.
 double stepsPerSecond(const std::shared_ptr<const NavGraphSet>& graphs, int batch, double seconds,
