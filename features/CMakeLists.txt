@@ -1,3 +1,12 @@
-# Placeholder: this module gets its code in a later issue (see docs/ARCHITECTURE.md).
-add_library(justask_features INTERFACE)
-target_link_libraries(justask_features INTERFACE justask_renderer)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc dnn)
+find_package(HDF5 REQUIRED COMPONENTS C)
+
+add_library(justask_features STATIC
+  src/feature_store.cpp
+  src/extractor.cpp
+)
+target_include_directories(justask_features PUBLIC include PRIVATE src)
+target_include_directories(justask_features SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(justask_features
+  PUBLIC justask_renderer justask_navgraph justask_core
+  PRIVATE opencv_core opencv_imgproc opencv_dnn ${HDF5_C_LIBRARIES} Threads::Threads)

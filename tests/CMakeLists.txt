@@ -20,9 +20,11 @@ add_executable(justask_tests
   renderer/embree_test.cpp
   renderer/agreement_test.cpp
   renderer/panorama_snapshot_test.cpp
+  features/feature_store_test.cpp
+  features/extractor_test.cpp
   app/cli_test.cpp
 )
-target_link_libraries(justask_tests PRIVATE justask_renderer justask_navgraph justask_scene justask_core GTest::gtest_main)
+target_link_libraries(justask_tests PRIVATE justask_features justask_renderer justask_navgraph justask_scene justask_core GTest::gtest_main)
 target_include_directories(justask_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(justask_tests PRIVATE
   JUSTASK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
