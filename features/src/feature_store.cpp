@@ -1,1 +1,685 @@
-// placeholder: features issue
+// Feature stores: R2R TSV (base64 float32) and HDF5 ([36, D] per "<scan>_<viewpoint>").
+#include "justask/features/feature_store.h"
+
+#include <fcntl.h>
+#include <hdf5.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <string_view>
+#include <utility>
+
+#include "justask/core/error.h"
+
+#if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
+#error "feature_store.cpp assumes a little-endian host (the TSV stores little-endian float32)"
+#endif
+
+namespace justask::features {
+namespace {
+
+constexpr int kViews = kViewsPerViewpoint;
+
+std::string extensionOf(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+std::string tempPathFor(const std::string& path) {
+  return path + ".tmp." + std::to_string(static_cast<long long>(::getpid()));
+}
+
+void makeParentDirs(const std::string& path) {
+  std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (parent.empty()) return;
+  std::error_code ec;
+  std::filesystem::create_directories(parent, ec);
+  if (ec) throw IoError("cannot create folder " + parent.string() + ": " + ec.message());
+}
+
+void renameOver(const std::string& tmp, const std::string& path) {
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    int err = errno;
+    std::remove(tmp.c_str());
+    throw IoError("cannot rename " + tmp + " to " + path + ": " + std::strerror(err));
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// base64 (standard alphabet, '=' padding, no line breaks)
+
+constexpr char kB64Chars[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+struct B64Table {
+  unsigned char v[256];
+  constexpr B64Table() : v() {
+    for (int i = 0; i < 256; ++i) v[i] = 0xFF;
+    for (int i = 0; i < 64; ++i) v[static_cast<unsigned char>(kB64Chars[i])] =
+        static_cast<unsigned char>(i);
+  }
+};
+constexpr B64Table kB64;
+
+void base64Append(std::string& out, const unsigned char* in, std::size_t n) {
+  std::size_t start = out.size();
+  out.resize(start + (n + 2) / 3 * 4);
+  char* o = &out[start];
+  std::size_t i = 0;
+  for (; i + 3 <= n; i += 3) {
+    std::uint32_t v = (std::uint32_t(in[i]) << 16) | (std::uint32_t(in[i + 1]) << 8) | in[i + 2];
+    *o++ = kB64Chars[(v >> 18) & 63];
+    *o++ = kB64Chars[(v >> 12) & 63];
+    *o++ = kB64Chars[(v >> 6) & 63];
+    *o++ = kB64Chars[v & 63];
+  }
+  if (i < n) {
+    std::uint32_t v = std::uint32_t(in[i]) << 16;
+    if (i + 1 < n) v |= std::uint32_t(in[i + 1]) << 8;
+    *o++ = kB64Chars[(v >> 18) & 63];
+    *o++ = kB64Chars[(v >> 12) & 63];
+    *o++ = (i + 1 < n) ? kB64Chars[(v >> 6) & 63] : '=';
+    *o++ = '=';
+  }
+}
+
+// Decoded size of a base64 field, or an error message.
+bool base64DecodedSize(std::string_view s, std::size_t& size, std::string& error) {
+  if (s.empty()) {
+    error = "features: empty";
+    return false;
+  }
+  if (s.size() % 4 != 0) {
+    error = "features: invalid base64 (length " + std::to_string(s.size()) +
+            " is not a multiple of 4)";
+    return false;
+  }
+  std::size_t pad = 0;
+  if (s[s.size() - 1] == '=') ++pad;
+  if (s[s.size() - 2] == '=') ++pad;
+  size = s.size() / 4 * 3 - pad;
+  return true;
+}
+
+// Decodes s into out (exactly base64DecodedSize bytes). Returns false with a message on bad
+// characters or misplaced padding.
+bool base64Decode(std::string_view s, unsigned char* out, std::string& error) {
+  const std::size_t n = s.size();
+  const unsigned char* in = reinterpret_cast<const unsigned char*>(s.data());
+  const std::size_t full = n - 4;  // the last quantum is handled apart (padding)
+  std::size_t i = 0;
+  for (; i < full; i += 4) {
+    unsigned a = kB64.v[in[i]], b = kB64.v[in[i + 1]], c = kB64.v[in[i + 2]],
+             d = kB64.v[in[i + 3]];
+    if ((a | b | c | d) & 0x80) break;
+    std::uint32_t v = (a << 18) | (b << 12) | (c << 6) | d;
+    out[0] = static_cast<unsigned char>(v >> 16);
+    out[1] = static_cast<unsigned char>(v >> 8);
+    out[2] = static_cast<unsigned char>(v);
+    out += 3;
+  }
+  if (i < full) {
+    for (std::size_t k = i; k < i + 4; ++k) {
+      if (kB64.v[in[k]] & 0x80) {
+        char buf[8];
+        unsigned char ch = in[k];
+        if (ch >= 0x20 && ch < 0x7F)
+          std::snprintf(buf, sizeof buf, "'%c'", ch);
+        else
+          std::snprintf(buf, sizeof buf, "0x%02X", ch);
+        error = std::string("features: invalid base64 character ") + buf + " at offset " +
+                std::to_string(k);
+        return false;
+      }
+    }
+  }
+  // Last quantum: "xxxx", "xxx=" or "xx==".
+  unsigned q[4];
+  int pad = 0;
+  for (int k = 0; k < 4; ++k) {
+    unsigned char ch = in[full + k];
+    if (ch == '=' && k >= 2) {
+      q[k] = 0;
+      ++pad;
+      continue;
+    }
+    if (pad > 0 || (kB64.v[ch] & 0x80)) {
+      error = std::string("features: invalid base64 ") +
+              (ch == '=' || pad > 0 ? "padding" : "character") + " at offset " +
+              std::to_string(full + k);
+      return false;
+    }
+    q[k] = kB64.v[ch];
+  }
+  std::uint32_t v = (q[0] << 18) | (q[1] << 12) | (q[2] << 6) | q[3];
+  out[0] = static_cast<unsigned char>(v >> 16);
+  if (pad < 2) out[1] = static_cast<unsigned char>(v >> 8);
+  if (pad < 1) out[2] = static_cast<unsigned char>(v);
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------
+// TSV
+
+class MappedFile {
+ public:
+  explicit MappedFile(const std::string& path) {
+    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd_ < 0) throw IoError("cannot open " + path + ": " + std::strerror(errno));
+    struct stat st;
+    if (::fstat(fd_, &st) != 0) {
+      int err = errno;
+      ::close(fd_);
+      throw IoError("cannot stat " + path + ": " + std::strerror(err));
+    }
+    size_ = static_cast<std::size_t>(st.st_size);
+    if (size_ > 0) {
+      void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd_, 0);
+      if (p == MAP_FAILED) {
+        int err = errno;
+        ::close(fd_);
+        throw IoError("cannot map " + path + ": " + std::strerror(err));
+      }
+      ::madvise(p, size_, MADV_SEQUENTIAL);
+      data_ = static_cast<const char*>(p);
+    }
+  }
+  ~MappedFile() {
+    if (data_) ::munmap(const_cast<char*>(data_), size_);
+    if (fd_ >= 0) ::close(fd_);
+  }
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  std::string_view view() const { return {data_ ? data_ : "", size_}; }
+
+ private:
+  int fd_ = -1;
+  const char* data_ = nullptr;
+  std::size_t size_ = 0;
+};
+
+bool parseInt(std::string_view s, int& out) {
+  if (s.empty()) return false;
+  auto r = std::from_chars(s.data(), s.data() + s.size(), out);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size();
+}
+
+bool parseDouble(std::string_view s, double& out) {
+  if (s.empty()) return false;
+  auto r = std::from_chars(s.data(), s.data() + s.size(), out);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size() && std::isfinite(out);
+}
+
+void appendNumber(std::string& out, double v) {
+  char buf[64];
+  std::to_chars_result r;
+  if (v == std::floor(v) && std::fabs(v) < 1e15) {
+    r = std::to_chars(buf, buf + sizeof buf, static_cast<long long>(v));
+  } else {
+    r = std::to_chars(buf, buf + sizeof buf, v);
+  }
+  out.append(buf, r.ptr);
+}
+
+const char* const kColumns[] = {"scanId", "viewpointId", "image_w", "image_h", "vfov",
+                                "features"};
+
+// ---------------------------------------------------------------------------------------
+// HDF5
+
+// Silences HDF5's error stack printing for the scope; restores it afterwards.
+class QuietHdf5 {
+ public:
+  QuietHdf5() {
+    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
+  QuietHdf5(const QuietHdf5&) = delete;
+  QuietHdf5& operator=(const QuietHdf5&) = delete;
+
+ private:
+  H5E_auto2_t func_ = nullptr;
+  void* data_ = nullptr;
+};
+
+// Closes an HDF5 handle with the given function at scope exit.
+class H5Handle {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  H5Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
+  ~H5Handle() {
+    if (id_ >= 0) closer_(id_);
+  }
+  H5Handle(const H5Handle&) = delete;
+  H5Handle& operator=(const H5Handle&) = delete;
+  hid_t get() const { return id_; }
+  bool ok() const { return id_ >= 0; }
+
+ private:
+  hid_t id_;
+  Closer closer_;
+};
+
+// IEEE 754 half precision, little-endian (HDF5 1.10 has no predefined half type).
+hid_t makeHalfType() {
+  hid_t t = H5Tcopy(H5T_IEEE_F32LE);
+  if (t < 0) return t;
+  if (H5Tset_fields(t, 15, 10, 5, 0, 10) < 0 || H5Tset_size(t, 2) < 0 ||
+      H5Tset_ebias(t, 15) < 0) {
+    H5Tclose(t);
+    return -1;
+  }
+  return t;
+}
+
+// float -> half bits, round to nearest even, with overflow to infinity and subnormals.
+std::uint16_t floatToHalf(float f) {
+  std::uint32_t x;
+  std::memcpy(&x, &f, 4);
+  std::uint32_t sign = (x >> 16) & 0x8000u;
+  std::uint32_t absx = x & 0x7FFFFFFFu;
+  if (absx >= 0x7F800000u) {  // inf or nan
+    return static_cast<std::uint16_t>(sign | 0x7C00u | (absx > 0x7F800000u ? 0x200u : 0u));
+  }
+  if (absx >= 0x477FF000u) return static_cast<std::uint16_t>(sign | 0x7C00u);  // overflow
+  if (absx < 0x38800000u) {  // subnormal half or zero
+    if (absx < 0x33000000u) return static_cast<std::uint16_t>(sign);  // below half of min
+    std::uint32_t mant = (absx & 0x007FFFFFu) | 0x00800000u;
+    int shift = 113 - static_cast<int>(absx >> 23) + 13;  // 14 + 13 - (e - 127 + ...)
+    std::uint32_t half = mant >> shift;
+    std::uint32_t rem = mant & ((1u << shift) - 1u);
+    std::uint32_t mid = 1u << (shift - 1);
+    if (rem > mid || (rem == mid && (half & 1u))) ++half;
+    return static_cast<std::uint16_t>(sign | half);
+  }
+  std::uint32_t h = ((absx - 0x38000000u) >> 13);
+  std::uint32_t rem = absx & 0x1FFFu;
+  if (rem > 0x1000u || (rem == 0x1000u && (h & 1u))) ++h;
+  return static_cast<std::uint16_t>(sign | h);
+}
+
+void writeStringAttr(hid_t obj, const char* name, const std::string& value) {
+  H5Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), std::max<std::size_t>(value.size(), 1));
+  H5Tset_strpad(type.get(), H5T_STR_NULLPAD);
+  H5Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  H5Handle attr(H5Acreate2(obj, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                H5Aclose);
+  if (!attr.ok() || H5Awrite(attr.get(), type.get(), value.empty() ? "" : value.data()) < 0)
+    throw IoError(std::string("cannot write HDF5 attribute ") + name);
+}
+
+template <typename T>
+void writeScalarAttr(hid_t obj, const char* name, hid_t fileType, hid_t memType, T value) {
+  H5Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  H5Handle attr(H5Acreate2(obj, name, fileType, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                H5Aclose);
+  if (!attr.ok() || H5Awrite(attr.get(), memType, &value) < 0)
+    throw IoError(std::string("cannot write HDF5 attribute ") + name);
+}
+
+bool readStringAttr(hid_t obj, const char* name, std::string& out) {
+  if (H5Aexists(obj, name) <= 0) return false;
+  H5Handle attr(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  if (!attr.ok()) return false;
+  H5Handle ftype(H5Aget_type(attr.get()), H5Tclose);
+  if (H5Tget_class(ftype.get()) != H5T_STRING) return false;
+  if (H5Tis_variable_str(ftype.get()) > 0) {
+    H5Handle mtype(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(mtype.get(), H5T_VARIABLE);
+    char* s = nullptr;
+    if (H5Aread(attr.get(), mtype.get(), &s) < 0 || !s) return false;
+    out = s;
+    H5free_memory(s);
+    return true;
+  }
+  std::size_t n = H5Tget_size(ftype.get());
+  std::string buf(n + 1, '\0');
+  H5Handle mtype(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(mtype.get(), n + 1);
+  H5Tset_strpad(mtype.get(), H5T_STR_NULLTERM);
+  if (H5Aread(attr.get(), mtype.get(), &buf[0]) < 0) return false;
+  out.assign(buf.c_str());
+  return true;
+}
+
+template <typename T>
+bool readScalarAttr(hid_t obj, const char* name, hid_t memType, T& out) {
+  if (H5Aexists(obj, name) <= 0) return false;
+  H5Handle attr(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  if (!attr.ok()) return false;
+  H5Handle space(H5Aget_space(attr.get()), H5Sclose);
+  if (H5Sget_simple_extent_npoints(space.get()) != 1) return false;
+  T v{};
+  if (H5Aread(attr.get(), memType, &v) < 0) return false;
+  out = v;
+  return true;
+}
+
+herr_t collectName(hid_t, const char* name, const H5L_info_t*, void* op) {
+  static_cast<std::vector<std::string>*>(op)->emplace_back(name);
+  return 0;
+}
+
+}  // namespace
+
+// -----------------------------------------------------------------------------------------
+// FeatureStore
+
+std::string FeatureStore::key(const std::string& scan, const std::string& viewpoint) {
+  return scan + "_" + viewpoint;
+}
+
+bool FeatureStore::contains(const std::string& scan, const std::string& viewpoint) const {
+  return entries_.count(key(scan, viewpoint)) != 0;
+}
+
+const ViewpointFeatures& FeatureStore::entry(const std::string& scan,
+                                             const std::string& viewpoint) const {
+  auto it = entries_.find(key(scan, viewpoint));
+  if (it == entries_.end())
+    throw NotFound("feature store has no viewpoint '" + key(scan, viewpoint) + "'");
+  return it->second;
+}
+
+const float* FeatureStore::get(const std::string& scan, const std::string& viewpoint) const {
+  return entry(scan, viewpoint).data.data();
+}
+
+void FeatureStore::put(ViewpointFeatures features) {
+  const std::string k = key(features.scan, features.viewpoint);
+  const std::size_t n = features.data.size();
+  if (dim_ == 0) {
+    if (n == 0 || n % kViews != 0)
+      throw InvalidArgument("features of '" + k + "': " + std::to_string(n) +
+                            " values, expected 36 x D with D > 0");
+    if (n / kViews > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+      throw InvalidArgument("features of '" + k + "': D too large");
+    dim_ = static_cast<int>(n / kViews);
+  } else if (n != static_cast<std::size_t>(kViews) * static_cast<std::size_t>(dim_)) {
+    throw InvalidArgument("features of '" + k + "': " + std::to_string(n) +
+                          " values, expected 36 x " + std::to_string(dim_) + " = " +
+                          std::to_string(kViews * static_cast<std::size_t>(dim_)) +
+                          " (the store's D is " + std::to_string(dim_) + ")");
+  }
+  entries_[k] = std::move(features);
+}
+
+std::vector<std::string> FeatureStore::keys() const {
+  std::vector<std::string> out;
+  out.reserve(entries_.size());
+  for (const auto& kv : entries_) out.push_back(kv.first);
+  return out;  // std::map keeps them sorted
+}
+
+// -----------------------------------------------------------------------------------------
+// TSV
+
+FeatureStore readTsv(const std::string& path) {
+  MappedFile file(path);
+  std::string_view text = file.view();
+  FeatureStore store;
+  std::size_t expectedBytes = 0;
+  std::size_t pos = 0;
+  std::size_t lineNo = 0;
+  std::string error;
+  while (pos < text.size()) {
+    ++lineNo;
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(pos, end - pos);
+    pos = end + 1;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.empty()) continue;  // tolerate blank lines (e.g. a trailing one)
+    const std::string where = "line " + std::to_string(lineNo);
+
+    std::string_view cols[6];
+    std::size_t ncols = 0, start = 0;
+    while (true) {
+      std::size_t tab = line.find('\t', start);
+      std::string_view col =
+          line.substr(start, tab == std::string_view::npos ? std::string_view::npos : tab - start);
+      if (ncols < 6) cols[ncols] = col;
+      ++ncols;
+      if (tab == std::string_view::npos) break;
+      start = tab + 1;
+    }
+    if (ncols != 6)
+      throw FormatError(path, where,
+                        "expected 6 tab-separated columns (scanId, viewpointId, image_w, "
+                        "image_h, vfov, features), found " + std::to_string(ncols));
+    ViewpointFeatures vf;
+    for (int c = 0; c < 2; ++c)
+      if (cols[c].empty()) throw FormatError(path, where, std::string(kColumns[c]) + ": empty");
+    vf.scan.assign(cols[0]);
+    vf.viewpoint.assign(cols[1]);
+    if (!parseInt(cols[2], vf.imageW))
+      throw FormatError(path, where, "image_w: not an integer: '" + std::string(cols[2]) + "'");
+    if (!parseInt(cols[3], vf.imageH))
+      throw FormatError(path, where, "image_h: not an integer: '" + std::string(cols[3]) + "'");
+    if (!parseDouble(cols[4], vf.vfov))
+      throw FormatError(path, where, "vfov: not a number: '" + std::string(cols[4]) + "'");
+
+    std::size_t bytes = 0;
+    if (!base64DecodedSize(cols[5], bytes, error)) throw FormatError(path, where, error);
+    if (expectedBytes == 0) {
+      if (bytes % (4 * kViews) != 0)
+        throw FormatError(path, where,
+                          "features: " + std::to_string(bytes) +
+                              " bytes, not 36 x D float32 (a multiple of 144)");
+      expectedBytes = bytes;
+    } else if (bytes != expectedBytes) {
+      throw FormatError(path, where,
+                        "features: " + std::to_string(bytes) + " bytes, expected 36 x " +
+                            std::to_string(expectedBytes / 4 / kViews) + " float32 = " +
+                            std::to_string(expectedBytes) + " bytes (D from the first row)");
+    }
+    vf.data.resize(bytes / 4);
+    if (!base64Decode(cols[5], reinterpret_cast<unsigned char*>(vf.data.data()), error))
+      throw FormatError(path, where, error);
+    if (store.contains(vf.scan, vf.viewpoint))
+      throw FormatError(path, where,
+                        "duplicate viewpoint '" + FeatureStore::key(vf.scan, vf.viewpoint) + "'");
+    store.put(std::move(vf));
+  }
+  return store;
+}
+
+void writeTsv(const FeatureStore& store, const std::string& path) {
+  makeParentDirs(path);
+  const std::string tmp = tempPathFor(path);
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) throw IoError("cannot write " + tmp + ": " + std::strerror(errno));
+  std::string row;
+  bool ok = true;
+  for (const auto& kv : store.entries()) {
+    const ViewpointFeatures& vf = kv.second;
+    row.clear();
+    row += vf.scan;
+    row += '\t';
+    row += vf.viewpoint;
+    row += '\t';
+    appendNumber(row, vf.imageW);
+    row += '\t';
+    appendNumber(row, vf.imageH);
+    row += '\t';
+    appendNumber(row, vf.vfov);
+    row += '\t';
+    base64Append(row, reinterpret_cast<const unsigned char*>(vf.data.data()),
+                 vf.data.size() * sizeof(float));
+    row += "\r\n";
+    if (std::fwrite(row.data(), 1, row.size(), f) != row.size()) {
+      ok = false;
+      break;
+    }
+  }
+  int err = 0;
+  if (!ok || std::fflush(f) != 0 || ::fsync(::fileno(f)) != 0) {
+    ok = false;
+    err = errno;
+  }
+  if (std::fclose(f) != 0 && ok) {
+    ok = false;
+    err = errno;
+  }
+  if (!ok) {
+    std::remove(tmp.c_str());
+    throw IoError("cannot write " + tmp + ": " + std::strerror(err));
+  }
+  renameOver(tmp, path);
+}
+
+// -----------------------------------------------------------------------------------------
+// HDF5
+
+FeatureStore readHdf5(const std::string& path) {
+  QuietHdf5 quiet;
+  {
+    std::FILE* probe = std::fopen(path.c_str(), "rb");
+    if (!probe) throw IoError("cannot open " + path + ": " + std::strerror(errno));
+    std::fclose(probe);
+  }
+  if (H5Fis_hdf5(path.c_str()) <= 0) throw FormatError(path, "file", "not an HDF5 file");
+  H5Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.ok()) throw IoError("cannot open HDF5 file " + path);
+
+  std::vector<std::string> names;
+  hsize_t idx = 0;
+  if (H5Literate(file.get(), H5_INDEX_NAME, H5_ITER_INC, &idx, collectName, &names) < 0)
+    throw FormatError(path, "/", "cannot list the root group");
+
+  FeatureStore store;
+  hsize_t dim = 0;
+  for (const std::string& name : names) {
+    const std::string where = "dataset '" + name + "'";
+    H5Handle obj(H5Oopen(file.get(), name.c_str(), H5P_DEFAULT), H5Oclose);
+    if (!obj.ok()) throw FormatError(path, where, "cannot open");
+    if (H5Iget_type(obj.get()) != H5I_DATASET) continue;  // groups etc. are not keys
+    const hid_t ds = obj.get();
+    H5Handle space(H5Dget_space(ds), H5Sclose);
+    int rank = H5Sget_simple_extent_ndims(space.get());
+    hsize_t dims[H5S_MAX_RANK] = {};
+    if (rank > 0) H5Sget_simple_extent_dims(space.get(), dims, nullptr);
+    std::string shape = "(";
+    for (int r = 0; r < rank; ++r) shape += (r ? ", " : "") + std::to_string(dims[r]);
+    shape += rank == 1 ? ",)" : ")";
+    if (rank != 2 || dims[0] != static_cast<hsize_t>(kViews) || dims[1] == 0)
+      throw FormatError(path, where, "shape " + shape + ", expected (36, D)");
+    if (dim == 0) {
+      dim = dims[1];
+    } else if (dims[1] != dim) {
+      throw FormatError(path, where,
+                        "shape " + shape + ", expected (36, " + std::to_string(dim) +
+                            ") like the other datasets");
+    }
+    H5Handle ftype(H5Dget_type(ds), H5Tclose);
+    if (H5Tget_class(ftype.get()) != H5T_FLOAT)
+      throw FormatError(path, where, "not a floating-point dataset");
+
+    ViewpointFeatures vf;
+    std::string scan, viewpoint;
+    if (readStringAttr(ds, "scan", scan) && readStringAttr(ds, "viewpoint", viewpoint) &&
+        FeatureStore::key(scan, viewpoint) == name) {
+      vf.scan = scan;
+      vf.viewpoint = viewpoint;
+    } else {
+      // Matterport viewpoint ids are hex hashes: split at the last '_'.
+      std::size_t us = name.rfind('_');
+      if (us == std::string::npos || us == 0 || us + 1 == name.size())
+        throw FormatError(path, where, "name is not '<scan>_<viewpoint>'");
+      vf.scan = name.substr(0, us);
+      vf.viewpoint = name.substr(us + 1);
+    }
+    readScalarAttr(ds, "image_w", H5T_NATIVE_INT, vf.imageW);
+    readScalarAttr(ds, "image_h", H5T_NATIVE_INT, vf.imageH);
+    readScalarAttr(ds, "vfov", H5T_NATIVE_DOUBLE, vf.vfov);
+    vf.data.resize(static_cast<std::size_t>(kViews) * dim);
+    if (H5Dread(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, vf.data.data()) < 0)
+      throw FormatError(path, where, "cannot read the values as float32");
+    store.put(std::move(vf));
+  }
+  return store;
+}
+
+void writeHdf5(const FeatureStore& store, const std::string& path, Precision precision) {
+  QuietHdf5 quiet;
+  makeParentDirs(path);
+  const std::string tmp = tempPathFor(path);
+  try {
+    H5Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    if (!file.ok()) throw IoError("cannot create HDF5 file " + tmp);
+    H5Handle half(precision == Precision::Float16 ? makeHalfType() : H5Tcopy(H5T_IEEE_F32LE),
+                  H5Tclose);
+    if (!half.ok()) throw IoError("cannot make the HDF5 data type");
+    const hsize_t dims[2] = {static_cast<hsize_t>(kViews), static_cast<hsize_t>(store.dim())};
+    H5Handle space(H5Screate_simple(2, dims, nullptr), H5Sclose);
+    std::vector<std::uint16_t> halves;
+    for (const auto& kv : store.entries()) {
+      const ViewpointFeatures& vf = kv.second;
+      H5Handle ds(H5Dcreate2(file.get(), kv.first.c_str(), half.get(), space.get(), H5P_DEFAULT,
+                             H5P_DEFAULT, H5P_DEFAULT),
+                  H5Dclose);
+      if (!ds.ok()) throw IoError("cannot create dataset '" + kv.first + "' in " + tmp);
+      herr_t st;
+      if (precision == Precision::Float16) {
+        halves.resize(vf.data.size());
+        for (std::size_t i = 0; i < vf.data.size(); ++i) halves[i] = floatToHalf(vf.data[i]);
+        st = H5Dwrite(ds.get(), half.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, halves.data());
+      } else {
+        st = H5Dwrite(ds.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, vf.data.data());
+      }
+      if (st < 0) throw IoError("cannot write dataset '" + kv.first + "' in " + tmp);
+      writeStringAttr(ds.get(), "scan", vf.scan);
+      writeStringAttr(ds.get(), "viewpoint", vf.viewpoint);
+      writeScalarAttr(ds.get(), "image_w", H5T_STD_I32LE, H5T_NATIVE_INT, vf.imageW);
+      writeScalarAttr(ds.get(), "image_h", H5T_STD_I32LE, H5T_NATIVE_INT, vf.imageH);
+      writeScalarAttr(ds.get(), "vfov", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, vf.vfov);
+    }
+    if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) throw IoError("cannot flush " + tmp);
+  } catch (...) {
+    std::remove(tmp.c_str());
+    throw;
+  }
+  {
+    int fd = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd >= 0) {
+      ::fsync(fd);
+      ::close(fd);
+    }
+  }
+  renameOver(tmp, path);
+}
+
+// -----------------------------------------------------------------------------------------
+// By extension
+
+FeatureStore loadFeatureStore(const std::string& path) {
+  const std::string ext = extensionOf(path);
+  if (ext == ".tsv") return readTsv(path);
+  if (ext == ".h5" || ext == ".hdf5") return readHdf5(path);
+  throw InvalidArgument("feature store " + path +
+                        ": unknown extension '" + ext + "' (expected .tsv, .h5 or .hdf5)");
+}
+
+void saveFeatureStore(const FeatureStore& store, const std::string& path, Precision precision) {
+  const std::string ext = extensionOf(path);
+  if (ext == ".tsv") return writeTsv(store, path);
+  if (ext == ".h5" || ext == ".hdf5") return writeHdf5(store, path, precision);
+  throw InvalidArgument("feature store " + path +
+                        ": unknown extension '" + ext + "' (expected .tsv, .h5 or .hdf5)");
+}
+
+}  // namespace justask::features
