@@ -20,6 +20,7 @@ void addBenchCommand(CLI::App& app);
 void addRenderBenchCommand(CLI::App& bench);
 void addRenderCommands(CLI::App& app);
 void addDoctorCommand(CLI::App& app);
+void addFeaturesCommand(CLI::App& app);
 void addDemoCommand(CLI::App& app);
 
 }  // namespace justask::app

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   justask::app::addDatasetCommand(app);
   justask::app::addRenderCommands(app);
   justask::app::addDoctorCommand(app);
+  justask::app::addFeaturesCommand(app);
   justask::app::addBenchCommand(app);
   justask::app::addDemoCommand(app);
   try {

@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include "justask/core/file_util.h"
+#include "justask/features/feature_store.h"
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -345,6 +348,29 @@ TEST_F(Cli, DemoRunsAndShortestSucceeds) {
   EXPECT_TRUE(fs::is_regular_file(fs::path(out) / "results" / "shortest.json"));
   EXPECT_TRUE(fs::is_regular_file(fs::path(out) / "dataset" / "connectivity" / "scans.txt"));
   EXPECT_TRUE(fs::is_regular_file(fs::path(out) / "dataset" / "tasks" / "R2R_val_unseen.json"));
+}
+
+TEST_F(Cli, FeaturesConvertRoundTrip) {
+  // Two viewpoints, D = 2, written through the library, then TSV -> HDF5 (float32) -> TSV.
+  justask::features::FeatureStore store;
+  for (int k = 0; k < 2; ++k) {
+    justask::features::ViewpointFeatures f;
+    f.scan = "tiny";
+    f.viewpoint = k ? "b" : "a";
+    for (int i = 0; i < 72; ++i) f.data.push_back(0.25f * float(i) - float(k));
+    store.put(f);
+  }
+  const std::string tsv = (dir_ / "f.tsv").string(), h5 = (dir_ / "f.h5").string(), back = (dir_ / "g.tsv").string();
+  justask::features::saveFeatureStore(store, tsv, justask::features::Precision::Float32);
+  RunResult r = run({"features", "convert", "--in", tsv, "--out", h5});
+  ASSERT_EQ(r.code, 0) << r.describe();
+  EXPECT_NE(r.out.find("converted 2 viewpoints x 36 x 2"), std::string::npos) << r.describe();
+  r = run({"features", "convert", "--in", h5, "--out", back});
+  ASSERT_EQ(r.code, 0) << r.describe();
+  EXPECT_EQ(justask::readFile(back), justask::readFile(tsv));
+  r = run({"features", "convert", "--in", (dir_ / "none.tsv").string(), "--out", back});
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("none.tsv"), std::string::npos) << r.describe();
 }
 
 TEST_F(Cli, NoSubcommandFails) {
