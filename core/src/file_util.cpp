@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include "justask/core/error.h"
@@ -22,35 +23,64 @@ std::string readFile(const std::string& path) {
   return ss.str();
 }
 
-void writeFileAtomic(const std::string& path, const std::string& content) {
+AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   namespace fs = std::filesystem;
-  fs::path target(path);
+  const fs::path target(path_);
   std::error_code ec;
   if (target.has_parent_path()) {
     fs::create_directories(target.parent_path(), ec);
-    if (ec) throw IoError(path + ": cannot create folder: " + ec.message());
+    if (ec) throw IoError(path_ + ": cannot create folder: " + ec.message());
   }
-  // Unique per process and per call, so concurrent writers never share a temporary file.
+  // Unique per process and per object, so concurrent writers never share a temporary file.
   static std::atomic<unsigned long> counter{0};
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw IoError(tmp + ": cannot open for writing: " + std::strerror(errno));
-  bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size() &&
-            std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
-  int err = ok ? 0 : errno;
-  if (std::fclose(f) != 0 && ok) {
-    ok = false;
-    err = errno;
+  tmp_ = path_ + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+}
+
+AtomicFile::~AtomicFile() {
+  if (file_) std::fclose(static_cast<FILE*>(file_));
+  if (!committed_) std::remove(tmp_.c_str());
+}
+
+void AtomicFile::write(const char* data, size_t size) {
+  if (!file_) {
+    file_ = std::fopen(tmp_.c_str(), "wb");
+    if (!file_) throw IoError(tmp_ + ": cannot open for writing: " + std::strerror(errno));
   }
-  if (!ok) {
-    std::remove(tmp.c_str());
-    throw IoError(tmp + ": write failed: " + std::strerror(err));
+  if (size && std::fwrite(data, 1, size, static_cast<FILE*>(file_)) != size) {
+    throw IoError(tmp_ + ": write failed: " + std::strerror(errno));
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string reason = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw IoError(path + ": cannot rename temporary file into place: " + reason);
+}
+
+void AtomicFile::commit() {
+  if (file_) {
+    FILE* f = static_cast<FILE*>(file_);
+    file_ = nullptr;
+    bool ok = std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
+    int err = ok ? 0 : errno;
+    if (std::fclose(f) != 0 && ok) {
+      ok = false;
+      err = errno;
+    }
+    if (!ok) throw IoError(tmp_ + ": write failed: " + std::strerror(err));
+  } else {
+    // Written by name (or empty): sync what is there, create it if nothing is.
+    const int fd = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) throw IoError(tmp_ + ": cannot open: " + std::strerror(errno));
+    const bool ok = ::fsync(fd) == 0;
+    const int err = errno;
+    ::close(fd);
+    if (!ok) throw IoError(tmp_ + ": fsync failed: " + std::strerror(err));
   }
+  if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
+    throw IoError(path_ + ": cannot rename temporary file into place: " + std::strerror(errno));
+  }
+  committed_ = true;
+}
+
+void writeFileAtomic(const std::string& path, const std::string& content) {
+  AtomicFile f(path);
+  f.write(content.data(), content.size());
+  f.commit();
 }
 
 std::string joinPath(const std::string& dir, const std::string& name) {

@@ -21,6 +21,7 @@
 #include <utility>
 
 #include "justask/core/error.h"
+#include "justask/core/file_util.h"
 
 #if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
 #error "feature_store.cpp assumes a little-endian host (the TSV stores little-endian float32)"
@@ -38,25 +39,6 @@ std::string extensionOf(const std::string& path) {
   return ext;
 }
 
-std::string tempPathFor(const std::string& path) {
-  return path + ".tmp." + std::to_string(static_cast<long long>(::getpid()));
-}
-
-void makeParentDirs(const std::string& path) {
-  std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  if (parent.empty()) return;
-  std::error_code ec;
-  std::filesystem::create_directories(parent, ec);
-  if (ec) throw IoError("cannot create folder " + parent.string() + ": " + ec.message());
-}
-
-void renameOver(const std::string& tmp, const std::string& path) {
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    int err = errno;
-    std::remove(tmp.c_str());
-    throw IoError("cannot rename " + tmp + " to " + path + ": " + std::strerror(err));
-  }
-}
 
 // ---------------------------------------------------------------------------------------
 // base64 (standard alphabet, '=' padding, no line breaks)
@@ -499,12 +481,9 @@ FeatureStore readTsv(const std::string& path) {
 }
 
 void writeTsv(const FeatureStore& store, const std::string& path) {
-  makeParentDirs(path);
-  const std::string tmp = tempPathFor(path);
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw IoError("cannot write " + tmp + ": " + std::strerror(errno));
+  // Streamed row by row (R2R-sized stores are gigabytes), under a temporary name.
+  AtomicFile file(path);
   std::string row;
-  bool ok = true;
   for (const auto& kv : store.entries()) {
     const ViewpointFeatures& vf = kv.second;
     row.clear();
@@ -521,25 +500,9 @@ void writeTsv(const FeatureStore& store, const std::string& path) {
     base64Append(row, reinterpret_cast<const unsigned char*>(vf.data.data()),
                  vf.data.size() * sizeof(float));
     row += "\r\n";
-    if (std::fwrite(row.data(), 1, row.size(), f) != row.size()) {
-      ok = false;
-      break;
-    }
+    file.write(row.data(), row.size());
   }
-  int err = 0;
-  if (!ok || std::fflush(f) != 0 || ::fsync(::fileno(f)) != 0) {
-    ok = false;
-    err = errno;
-  }
-  if (std::fclose(f) != 0 && ok) {
-    ok = false;
-    err = errno;
-  }
-  if (!ok) {
-    std::remove(tmp.c_str());
-    throw IoError("cannot write " + tmp + ": " + std::strerror(err));
-  }
-  renameOver(tmp, path);
+  file.commit();
 }
 
 // -----------------------------------------------------------------------------------------
@@ -616,9 +579,9 @@ FeatureStore readHdf5(const std::string& path) {
 
 void writeHdf5(const FeatureStore& store, const std::string& path, Precision precision) {
   QuietHdf5 quiet;
-  makeParentDirs(path);
-  const std::string tmp = tempPathFor(path);
-  try {
+  AtomicFile atomic(path);
+  const std::string& tmp = atomic.tempPath();
+  {
     H5Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
     if (!file.ok()) throw IoError("cannot create HDF5 file " + tmp);
     H5Handle half(precision == Precision::Float16 ? makeHalfType() : H5Tcopy(H5T_IEEE_F32LE),
@@ -649,18 +612,8 @@ void writeHdf5(const FeatureStore& store, const std::string& path, Precision pre
       writeScalarAttr(ds.get(), "vfov", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, vf.vfov);
     }
     if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) throw IoError("cannot flush " + tmp);
-  } catch (...) {
-    std::remove(tmp.c_str());
-    throw;
-  }
-  {
-    int fd = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd >= 0) {
-      ::fsync(fd);
-      ::close(fd);
-    }
-  }
-  renameOver(tmp, path);
+  }  // the HDF5 file is closed here, before it is synced and renamed
+  atomic.commit();
 }
 
 // -----------------------------------------------------------------------------------------

@@ -1,6 +1,7 @@
 #pragma once
 // Whole-file reads and crash-safe writes (temporary file + rename).
 
+#include <cstddef>
 #include <string>
 
 namespace justask {
@@ -12,6 +13,29 @@ std::string readFile(const std::string& path);
 /// flushed and renamed over `path`, so readers never see a half-written file.
 /// Creates missing parent folders. Throws IoError on failure.
 void writeFileAtomic(const std::string& path, const std::string& content);
+
+/// A file written under a unique temporary name in the folder of `path` and renamed over
+/// `path` by commit() (after flush and fsync), so that readers never see a half-written file.
+/// Without commit() (an error, an exception) the temporary file is removed.
+class AtomicFile {
+ public:
+  /// Creates missing parent folders. Throws IoError.
+  explicit AtomicFile(std::string path);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  /// The temporary file, for libraries that write by file name (HDF5); don't mix with write().
+  const std::string& tempPath() const { return tmp_; }
+  /// Appends bytes. Throws IoError.
+  void write(const char* data, size_t size);
+  /// Flushes, fsyncs and renames the temporary file over the final path. Throws IoError.
+  void commit();
+
+ private:
+  std::string path_, tmp_;
+  void* file_ = nullptr;  // FILE*, opened by the first write()
+  bool committed_ = false;
+};
 
 /// `dir/name` with one separator.
 std::string joinPath(const std::string& dir, const std::string& name);
