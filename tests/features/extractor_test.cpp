@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "justask/core/error.h"
@@ -58,7 +60,8 @@ const Models& models() {
       r.why = "Debian's python3-onnx (/usr/bin/python3 -c 'import onnx') is not available";
       return r;
     }
-    const std::string dir = justask::testing::freshDir("extractor_models");
+    // One folder per process: CTest runs the tests of this file in parallel processes.
+    const std::string dir = justask::testing::freshDir("extractor_models_" + std::to_string(::getpid()));
     const std::string script = dir + "/make_models.py";
     std::ofstream(script) << kMakeModels;
     r.mean = dir + "/mean.onnx";
