@@ -30,8 +30,9 @@ bench: build
 	  ./$(BUILD)/app/justask bench sim --graphs $(SHARED_DATA)/matterport/connectivity --json $(BUILD)/bench-sim.json; \
 	else \
 	  ./$(BUILD)/app/justask demo --out $(BUILD)/demo > /dev/null && \
-	  ./$(BUILD)/app/justask bench sim --graphs $(BUILD)/demo/connectivity --json $(BUILD)/bench-sim.json; \
+	  ./$(BUILD)/app/justask bench sim --graphs $(BUILD)/demo/dataset/connectivity --json $(BUILD)/bench-sim.json; \
 	fi
+	./$(BUILD)/app/justask bench render --json $(BUILD)/bench-render.json
 
 format:
 	@clang-format -i $$(git ls-files '*.h' '*.cpp')
