@@ -18,6 +18,9 @@ endif()
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+# libtorch and ONNX define imported targets used by agent/, train/, bench/ and the tests.
+find_package(Torch REQUIRED)
+find_package(ONNX REQUIRED)
 
 # Layers, bottom to top (docs/ARCHITECTURE.md): each links only to the ones below it.
 add_subdirectory(core)

@@ -1,6 +1,9 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Tests of the libtorch layers (agent/, train/) are globbed so that new files need no edit here.
+file(GLOB JUSTASK_MODEL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/agent/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/train/*.cpp)
+
 add_executable(justask_tests
   core/file_util_test.cpp
   layering_test.cpp
@@ -23,8 +26,9 @@ add_executable(justask_tests
   features/feature_store_test.cpp
   features/extractor_test.cpp
   app/cli_test.cpp
+  ${JUSTASK_MODEL_TESTS}
 )
-target_link_libraries(justask_tests PRIVATE justask_features justask_renderer justask_navgraph justask_scene justask_core GTest::gtest_main)
+target_link_libraries(justask_tests PRIVATE justask_train justask_agent justask_features justask_renderer justask_navgraph justask_scene justask_core GTest::gtest_main)
 target_include_directories(justask_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(justask_tests PRIVATE
   JUSTASK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
