@@ -4,8 +4,11 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 add_library(justask_features STATIC
   src/feature_store.cpp
   src/extractor.cpp
+  src/precompute.cpp
 )
 target_include_directories(justask_features PUBLIC include PRIVATE src)
+# Where defaultCnnPath() looks last for assets/models/default_cnn.onnx.
+target_compile_definitions(justask_features PRIVATE JUSTASK_FEATURES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(justask_features SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(justask_features
   PUBLIC justask_renderer justask_navgraph justask_core

@@ -25,6 +25,7 @@ add_executable(justask_tests
   renderer/panorama_snapshot_test.cpp
   features/feature_store_test.cpp
   features/extractor_test.cpp
+  features/precompute_test.cpp
   app/cli_test.cpp
   ${JUSTASK_MODEL_TESTS}
 )

@@ -91,14 +91,10 @@ struct FeatureExtractor::Impl {
     return m;
   }
 
-  /// Forward pass on `count` prepared images; appends count * dim floats to `out`
-  /// (or, when dim is 0, checks the output shape and sets dim).
-  void run(const std::vector<cv::Mat>& prepared, std::vector<float>& out) {
+  /// Writes the net input [n, 3, h, w] of prepared images (all of one size) to dst.
+  void fillBlob(const std::vector<cv::Mat>& prepared, float* dst) const {
     const int n = int(prepared.size());
     const int h = prepared[0].rows, w = prepared[0].cols;
-    const int sizes[4] = {n, 3, h, w};
-    cv::Mat blob(4, sizes, CV_32F);
-    float* dst = blob.ptr<float>();
     const size_t plane = size_t(h) * size_t(w);
     for (int i = 0; i < n; ++i) {
       const cv::Mat& m = prepared[size_t(i)];
@@ -122,6 +118,21 @@ struct FeatureExtractor::Impl {
         }
       }
     }
+  }
+
+  /// Forward pass on `count` prepared images; appends count * dim floats to `out`
+  /// (or, when dim is 0, checks the output shape and sets dim).
+  void run(const std::vector<cv::Mat>& prepared, std::vector<float>& out) {
+    const int n = int(prepared.size());
+    const int h = prepared[0].rows, w = prepared[0].cols;
+    const int sizes[4] = {n, 3, h, w};
+    cv::Mat blob(4, sizes, CV_32F);
+    fillBlob(prepared, blob.ptr<float>());
+    runBlob(blob, n, h, w, out);
+  }
+
+  /// Forward pass on a [n, 3, h, w] float blob; appends n * dim floats to `out`.
+  void runBlob(const cv::Mat& blob, int n, int h, int w, std::vector<float>& out) {
     cv::Mat result;
     try {
       net.setInput(blob);
@@ -203,6 +214,27 @@ FeatureExtractor::~FeatureExtractor() = default;
 int FeatureExtractor::dim() const { return impl_->dim; }
 
 const ExtractorOptions& FeatureExtractor::options() const { return impl_->options; }
+
+std::vector<float> FeatureExtractor::inputTensor(const std::vector<renderer::ImageRGB>& images, int& height,
+                                                  int& width) const {
+  if (images.empty()) throw InvalidArgument("feature extractor: no images");
+  std::vector<cv::Mat> prepared;
+  for (size_t i = 0; i < images.size(); ++i) prepared.push_back(impl_->prepare(images[i], i));
+  height = prepared[0].rows;
+  width = prepared[0].cols;
+  std::vector<float> blob(prepared.size() * 3 * size_t(height) * size_t(width));
+  impl_->fillBlob(prepared, blob.data());
+  return blob;
+}
+
+std::vector<float> FeatureExtractor::forwardTensor(const float* input, int n, int height, int width) {
+  if (n <= 0 || height <= 0 || width <= 0) throw InvalidArgument("feature extractor: empty input tensor");
+  const int sizes[4] = {n, 3, height, width};
+  const cv::Mat blob(4, sizes, CV_32F, const_cast<float*>(input));
+  std::vector<float> out;
+  impl_->runBlob(blob, n, height, width, out);
+  return out;
+}
 
 std::vector<float> FeatureExtractor::extract(const std::vector<renderer::ImageRGB>& images) {
   std::vector<float> out;

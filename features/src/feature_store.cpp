@@ -589,11 +589,14 @@ void writeHdf5(const FeatureStore& store, const std::string& path, Precision pre
     if (!half.ok()) throw IoError("cannot make the HDF5 data type");
     const hsize_t dims[2] = {static_cast<hsize_t>(kViews), static_cast<hsize_t>(store.dim())};
     H5Handle space(H5Screate_simple(2, dims, nullptr), H5Sclose);
+    // No modification times in the object headers: the same store gives the same bytes.
+    H5Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    if (!dcpl.ok() || H5Pset_obj_track_times(dcpl.get(), 0) < 0) throw IoError("cannot make the HDF5 dataset properties");
     std::vector<std::uint16_t> halves;
     for (const auto& kv : store.entries()) {
       const ViewpointFeatures& vf = kv.second;
       H5Handle ds(H5Dcreate2(file.get(), kv.first.c_str(), half.get(), space.get(), H5P_DEFAULT,
-                             H5P_DEFAULT, H5P_DEFAULT),
+                             dcpl.get(), H5P_DEFAULT),
                   H5Dclose);
       if (!ds.ok()) throw IoError("cannot create dataset '" + kv.first + "' in " + tmp);
       herr_t st;

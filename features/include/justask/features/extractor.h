@@ -63,6 +63,12 @@ class FeatureExtractor {
   /// than the crop, or mixed sizes in one batch.
   std::vector<float> extract(const std::vector<renderer::ImageRGB>& images);
 
+  /// The preprocessed net input of `images`: [N, 3, height, width] floats (what extract feeds
+  /// the net), e.g. to run the same input through another runtime. Same errors as extract.
+  std::vector<float> inputTensor(const std::vector<renderer::ImageRGB>& images, int& height, int& width) const;
+  /// The net on an already preprocessed input [n, 3, height, width]: n x dim() floats.
+  std::vector<float> forwardTensor(const float* input, int n, int height, int width);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

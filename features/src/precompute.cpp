@@ -1,0 +1,546 @@
+#include "justask/features/precompute.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <condition_variable>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <deque>
+#include <exception>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "justask/core/error.h"
+#include "justask/core/file_util.h"
+#include "justask/core/json_util.h"
+#include "justask/core/progress.h"
+#include "justask/core/timer.h"
+#include "justask/navgraph/nav_graph.h"
+#include "justask/renderer/panorama.h"
+#include "justask/scene/mesh_io.h"
+
+namespace justask::features {
+
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kPi = 3.14159265358979323846;
+
+// ---------------------------------------------------------------------------------------
+// Work log: "JAFWLOG1" | u32 length | fingerprint text | u64 FNV-1a(fingerprint), then
+// records: u32 kRecordMagic | u32 payload length | payload | u64 FNV-1a(payload).
+// Payload: u16 + scan, u16 + viewpoint, i32 image_w, i32 image_h, f64 vfov, i32 D, 36 x D f32.
+// All little-endian (the machines we run on).
+constexpr char kLogMagic[8] = {'J', 'A', 'F', 'W', 'L', 'O', 'G', '1'};
+constexpr uint32_t kRecordMagic = 0x5256414au;  // "JAVR"
+
+uint64_t fnv1a(const char* data, size_t n, uint64_t h = 1469598103934665603ull) {
+  for (size_t i = 0; i < n; ++i) {
+    h ^= uint8_t(data[i]);
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+template <typename T>
+void put(std::string& s, T v) {
+  s.append(reinterpret_cast<const char*>(&v), sizeof(T));
+}
+template <typename T>
+bool get(const std::string& s, size_t& pos, size_t end, T& v) {
+  if (pos + sizeof(T) > end) return false;
+  std::memcpy(&v, s.data() + pos, sizeof(T));
+  pos += sizeof(T);
+  return true;
+}
+
+std::string encodeRecord(const ViewpointFeatures& vf, int dim) {
+  std::string p;
+  put(p, uint16_t(vf.scan.size()));
+  p += vf.scan;
+  put(p, uint16_t(vf.viewpoint.size()));
+  p += vf.viewpoint;
+  put(p, int32_t(vf.imageW));
+  put(p, int32_t(vf.imageH));
+  put(p, vf.vfov);
+  put(p, int32_t(dim));
+  p.append(reinterpret_cast<const char*>(vf.data.data()), vf.data.size() * sizeof(float));
+  std::string r;
+  put(r, kRecordMagic);
+  put(r, uint32_t(p.size()));
+  r += p;
+  put(r, fnv1a(p.data(), p.size()));
+  return r;
+}
+
+bool decodePayload(const std::string& s, size_t pos, size_t end, ViewpointFeatures& vf) {
+  uint16_t n = 0;
+  if (!get(s, pos, end, n) || pos + n > end) return false;
+  vf.scan.assign(s, pos, n);
+  pos += n;
+  if (!get(s, pos, end, n) || pos + n > end) return false;
+  vf.viewpoint.assign(s, pos, n);
+  pos += n;
+  int32_t w = 0, h = 0, d = 0;
+  if (!get(s, pos, end, w) || !get(s, pos, end, h) || !get(s, pos, end, vf.vfov) || !get(s, pos, end, d)) return false;
+  if (d <= 0 || end - pos != size_t(d) * kViewsPerViewpoint * sizeof(float)) return false;
+  vf.imageW = w;
+  vf.imageH = h;
+  vf.data.resize(size_t(d) * kViewsPerViewpoint);
+  std::memcpy(vf.data.data(), s.data() + pos, end - pos);
+  return true;
+}
+
+struct LogContents {
+  bool exists = false;
+  std::string fingerprint;
+  std::vector<ViewpointFeatures> records;
+  size_t goodBytes = 0;   ///< length of the valid prefix
+  size_t totalBytes = 0;
+};
+
+/// Reads the valid prefix of a work log: a torn or corrupt tail ends it.
+LogContents readLog(const std::string& path) {
+  LogContents c;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return c;
+  c.exists = true;
+  const std::string s = readFile(path);
+  c.totalBytes = s.size();
+  size_t pos = 0;
+  uint32_t len = 0;
+  uint64_t sum = 0;
+  if (s.size() < sizeof(kLogMagic) || std::memcmp(s.data(), kLogMagic, sizeof(kLogMagic)) != 0) {
+    if (s.size() >= sizeof(kLogMagic)) throw FormatError(path, "header", "not a justask feature work log");
+    return c;  // a header torn by a kill: start over
+  }
+  pos = sizeof(kLogMagic);
+  if (!get(s, pos, s.size(), len) || pos + len + 8 > s.size()) return c;
+  c.fingerprint.assign(s, pos, len);
+  pos += len;
+  get(s, pos, s.size(), sum);
+  if (sum != fnv1a(c.fingerprint.data(), c.fingerprint.size())) {
+    c.fingerprint.clear();
+    return c;
+  }
+  c.goodBytes = pos;
+  while (true) {
+    uint32_t magic = 0;
+    size_t p = pos;
+    if (!get(s, p, s.size(), magic) || magic != kRecordMagic) break;
+    if (!get(s, p, s.size(), len) || p + len + 8 > s.size()) break;
+    const size_t start = p, end = p + len;
+    p = end;
+    get(s, p, s.size(), sum);
+    if (sum != fnv1a(s.data() + start, len)) break;
+    ViewpointFeatures vf;
+    if (!decodePayload(s, start, end, vf)) break;
+    c.records.push_back(std::move(vf));
+    pos = p;
+    c.goodBytes = pos;
+  }
+  return c;
+}
+
+/// An append-only file descriptor; every append is one write() followed by fdatasync().
+class LogWriter {
+ public:
+  LogWriter(const std::string& path, size_t keepBytes, const std::string& header) : path_(path) {
+    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT, 0644);
+    if (fd_ < 0) throw IoError("cannot open the work log " + path + ": " + std::strerror(errno));
+    if (::ftruncate(fd_, off_t(keepBytes)) != 0 || ::lseek(fd_, off_t(keepBytes), SEEK_SET) < 0) {
+      ::close(fd_);
+      throw IoError("cannot truncate the work log " + path + ": " + std::strerror(errno));
+    }
+    if (!header.empty()) append(header);
+  }
+  ~LogWriter() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  LogWriter(const LogWriter&) = delete;
+  LogWriter& operator=(const LogWriter&) = delete;
+  void append(const std::string& bytes) {
+    size_t off = 0;
+    while (off < bytes.size()) {
+      const ssize_t n = ::write(fd_, bytes.data() + off, bytes.size() - off);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        throw IoError("cannot write the work log " + path_ + ": " + std::strerror(errno));
+      }
+      off += size_t(n);
+    }
+    if (::fdatasync(fd_) != 0) throw IoError("cannot sync the work log " + path_ + ": " + std::strerror(errno));
+  }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
+std::string fileDigest(const std::string& path) {
+  const std::string bytes = readFile(path);
+  std::ostringstream o;
+  o << bytes.size() << ":" << std::hex << fnv1a(bytes.data(), bytes.size());
+  return o.str();
+}
+
+std::string lowerExtension(const std::string& path) {
+  std::string e = fs::path(path).extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
+  return e;
+}
+
+// ---------------------------------------------------------------------------------------
+// A bounded queue between the renderer thread and the CNN.
+struct RenderedViewpoint {
+  std::string scan, viewpoint;
+  std::vector<renderer::ImageRGB> views;
+};
+
+class BoundedQueue {
+ public:
+  explicit BoundedQueue(size_t cap) : cap_(std::max<size_t>(1, cap)) {}
+  /// False when the queue was closed by the consumer.
+  bool push(RenderedViewpoint item) {
+    std::unique_lock<std::mutex> l(m_);
+    notFull_.wait(l, [&] { return items_.size() < cap_ || cancelled_; });
+    if (cancelled_) return false;
+    items_.push_back(std::move(item));
+    notEmpty_.notify_one();
+    return true;
+  }
+  /// False at the end (producer finished and the queue is empty).
+  bool pop(RenderedViewpoint& item) {
+    std::unique_lock<std::mutex> l(m_);
+    notEmpty_.wait(l, [&] { return !items_.empty() || done_; });
+    if (items_.empty()) return false;
+    item = std::move(items_.front());
+    items_.pop_front();
+    notFull_.notify_one();
+    return true;
+  }
+  void finish() {
+    std::lock_guard<std::mutex> l(m_);
+    done_ = true;
+    notEmpty_.notify_all();
+  }
+  void cancel() {
+    std::lock_guard<std::mutex> l(m_);
+    cancelled_ = true;
+    notFull_.notify_all();
+  }
+
+ private:
+  std::mutex m_;
+  std::condition_variable notFull_, notEmpty_;
+  std::deque<RenderedViewpoint> items_;
+  size_t cap_;
+  bool done_ = false, cancelled_ = false;
+};
+
+std::array<float, 3> jsonTriple(const nlohmann::json& j, const std::string& path, const char* key) {
+  if (!j.is_array() || j.size() != 3) throw FormatError(path, std::string("preprocess.") + key, "expected 3 numbers");
+  std::array<float, 3> v{};
+  for (size_t i = 0; i < 3; ++i) {
+    if (!j[i].is_number()) throw FormatError(path, std::string("preprocess.") + key, "expected 3 numbers");
+    v[i] = j[i].get<float>();
+  }
+  return v;
+}
+
+}  // namespace
+
+std::string defaultCnnPath() {
+  const std::string rel = "models/default_cnn.onnx";
+  std::vector<std::string> tried;
+  if (const char* env = std::getenv("JUSTASK_ASSETS")) tried.push_back(joinPath(env, rel));
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    tried.push_back((exe.parent_path() / "../assets" / rel).lexically_normal().string());
+    tried.push_back((exe.parent_path() / "../../assets" / rel).lexically_normal().string());
+  }
+#ifdef JUSTASK_FEATURES_SOURCE_DIR
+  tried.push_back(std::string(JUSTASK_FEATURES_SOURCE_DIR) + "/assets/" + rel);
+#endif
+  for (const auto& p : tried) {
+    if (fs::is_regular_file(p, ec)) return p;
+  }
+  std::string list;
+  for (const auto& p : tried) list += (list.empty() ? "" : ", ") + p;
+  throw IoError("the default CNN (assets/" + rel + ") was not found; tried " + list +
+                " (set JUSTASK_ASSETS to the assets folder, or pass --model)");
+}
+
+ExtractorOptions modelExtractorOptions(const std::string& model) {
+  ExtractorOptions o;
+  o.model = model;
+  const std::string sidecar = (fs::path(model).parent_path() / fs::path(model).stem()).string() + ".json";
+  std::error_code ec;
+  if (!fs::is_regular_file(sidecar, ec)) return o;
+  const nlohmann::json j = parseJson(readFile(sidecar), sidecar);
+  if (j.contains("output")) {
+    if (!j["output"].is_string()) throw FormatError(sidecar, "output", "expected a string");
+    o.outputLayer = j["output"].get<std::string>();
+  }
+  if (j.contains("preprocess")) {
+    const nlohmann::json& p = j["preprocess"];
+    if (!p.is_object()) throw FormatError(sidecar, "preprocess", "expected an object");
+    auto integer = [&](const char* key, int& v) {
+      if (!p.contains(key)) return;
+      if (!p[key].is_number_integer()) throw FormatError(sidecar, std::string("preprocess.") + key, "expected an integer");
+      v = p[key].get<int>();
+    };
+    integer("resize", o.pre.resize);
+    integer("crop", o.pre.crop);
+    if (p.contains("bgr")) {
+      if (!p["bgr"].is_boolean()) throw FormatError(sidecar, "preprocess.bgr", "expected true or false");
+      o.pre.bgr = p["bgr"].get<bool>();
+    }
+    if (p.contains("mean")) o.pre.mean = jsonTriple(p["mean"], sidecar, "mean");
+    if (p.contains("std")) o.pre.std = jsonTriple(p["std"], sidecar, "std");
+    if (p.contains("scale")) {
+      if (!p["scale"].is_number()) throw FormatError(sidecar, "preprocess.scale", "expected a number");
+      o.pre.scale = p["scale"].get<float>();
+    }
+  }
+  return o;
+}
+
+std::vector<std::string> datasetSplitScans(const std::string& dataset, const std::string& split) {
+  const std::string path = joinPath(dataset, "tasks/R2R_" + split + ".json");
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw IoError(path + ": task file of split '" + split + "' not found");
+  const nlohmann::json j = parseJson(readFile(path), path);
+  if (!j.is_array()) throw FormatError(path, "top level", "expected an array of tasks");
+  std::vector<std::string> scans;
+  std::set<std::string> seen;
+  for (size_t i = 0; i < j.size(); ++i) {
+    if (!j[i].is_object() || !j[i].contains("scan") || !j[i]["scan"].is_string())
+      throw FormatError(path, "task " + std::to_string(i), "missing string field 'scan'");
+    const std::string s = j[i]["scan"].get<std::string>();
+    if (seen.insert(s).second) scans.push_back(s);
+  }
+  return scans;
+}
+
+std::string workLogPath(const std::string& out) { return out + ".worklog"; }
+
+PrecomputeResult precomputeFeatures(const PrecomputeOptions& opt) {
+  Stopwatch clock;
+  PrecomputeResult res;
+  // 1. Validate everything before any work.
+  if (opt.out.empty()) throw InvalidArgument("features: --out is required");
+  const std::string ext = lowerExtension(opt.out);
+  if (ext != ".tsv" && ext != ".h5" && ext != ".hdf5")
+    throw InvalidArgument("features: --out must end in .tsv, .h5 or .hdf5, got '" + opt.out + "'");
+  if (opt.width <= 0 || opt.height <= 0)
+    throw InvalidArgument("features: view size must be positive, got " + std::to_string(opt.width) + " x " +
+                          std::to_string(opt.height));
+  if (!(opt.vfovDeg > 0 && opt.vfovDeg < 180))
+    throw InvalidArgument("features: --vfov must be in (0, 180) degrees, got " + std::to_string(opt.vfovDeg));
+  if (opt.batch <= 0) throw InvalidArgument("features: --batch must be positive, got " + std::to_string(opt.batch));
+  std::error_code ec;
+  if (opt.dataset.empty() || !fs::is_directory(opt.dataset, ec))
+    throw IoError("features: dataset folder '" + opt.dataset + "' not found");
+  const std::string connDir = joinPath(opt.dataset, "connectivity");
+  std::vector<std::string> scans = opt.scans;
+  if (scans.empty()) {
+    const std::string list = joinPath(connDir, "scans.txt");
+    if (!fs::is_regular_file(list, ec))
+      throw IoError("features: " + list + " not found (is '" + opt.dataset + "' a dataset folder?)");
+    scans = navgraph::readScanList(list);
+  }
+  if (scans.empty()) throw InvalidArgument("features: " + opt.dataset + ": no scans");
+  {
+    std::set<std::string> uniq(scans.begin(), scans.end());
+    if (uniq.size() != scans.size()) throw InvalidArgument("features: a scan is listed twice");
+  }
+  res.model = opt.model.empty() ? defaultCnnPath() : opt.model;
+  if (!fs::is_regular_file(res.model, ec)) throw IoError("features: model file '" + res.model + "' not found");
+
+  struct Scan {
+    std::string id, mesh;
+    std::shared_ptr<const navgraph::NavGraph> graph;
+  };
+  std::vector<Scan> scanList;
+  for (const auto& s : scans) {
+    Scan sc;
+    sc.id = s;
+    const std::string conn = joinPath(connDir, s + "_connectivity.json");
+    if (!fs::is_regular_file(conn, ec)) throw IoError("features: " + conn + ": connectivity of scan '" + s + "' not found");
+    sc.graph = navgraph::NavGraph::loadFile(conn, s);
+    sc.mesh = joinPath(joinPath(joinPath(opt.dataset, "scans"), s), s + ".glb");
+    if (!fs::is_regular_file(sc.mesh, ec)) throw IoError("features: " + sc.mesh + ": mesh of scan '" + s + "' not found");
+    res.viewpoints += size_t(sc.graph->size());
+    scanList.push_back(std::move(sc));
+  }
+
+  const std::string logPath = workLogPath(opt.out);
+  if (fs::exists(opt.out, ec) && !fs::exists(logPath, ec)) {
+    res.alreadyDone = true;
+    res.complete = true;
+    res.dim = 0;
+    res.seconds = clock.seconds();
+    return res;
+  }
+
+  // 2. The extractor (loads the model; its dimension goes into the fingerprint).
+  ExtractorOptions eo = modelExtractorOptions(res.model);
+  eo.weights = opt.weights;
+  if (opt.pre) eo.pre = *opt.pre;
+  if (!opt.outputLayer.empty()) eo.outputLayer = opt.outputLayer;
+  eo.batch = opt.batch;
+  eo.threads = opt.threads;
+  FeatureExtractor extractor(eo);
+  res.dim = extractor.dim();
+
+  std::ostringstream fp;
+  fp.precision(17);
+  fp << "model " << fileDigest(res.model) << "\nweights " << (opt.weights.empty() ? "-" : fileDigest(opt.weights))
+     << "\noutput " << eo.outputLayer << "\ndim " << res.dim << "\nview " << opt.width << "x" << opt.height << " vfov "
+     << opt.vfovDeg << "\npre " << eo.pre.resize << " " << eo.pre.crop << " " << eo.pre.bgr << " " << eo.pre.scale;
+  for (int c = 0; c < 3; ++c) fp << " " << eo.pre.mean[size_t(c)] << "/" << eo.pre.std[size_t(c)];
+  fp << "\nscans";
+  for (const auto& s : scans) fp << " " << s;
+  fp << "\n";
+  const std::string fingerprint = fp.str();
+
+  // 3. Resume from the work log.
+  LogContents log = readLog(logPath);
+  if (log.exists && !log.fingerprint.empty() && log.fingerprint != fingerprint)
+    throw InvalidArgument("features: the work log " + logPath +
+                          " was written with another model or other settings; remove it to start over");
+  std::map<std::string, ViewpointFeatures> done;
+  std::set<std::string> wanted;
+  for (const auto& sc : scanList)
+    for (int i = 0; i < sc.graph->size(); ++i) wanted.insert(FeatureStore::key(sc.id, sc.graph->viewpoint(i).id));
+  for (auto& r : log.records) {
+    std::string k = FeatureStore::key(r.scan, r.viewpoint);
+    if (wanted.count(k)) done[k] = std::move(r);
+  }
+  log.records.clear();
+  res.resumed = done.size();
+  const bool freshLog = log.fingerprint.empty();
+  res.droppedBytes = freshLog ? log.totalBytes : log.totalBytes - log.goodBytes;
+  std::string header;
+  if (freshLog) {
+    header.assign(kLogMagic, sizeof(kLogMagic));
+    put(header, uint32_t(fingerprint.size()));
+    header += fingerprint;
+    put(header, fnv1a(fingerprint.data(), fingerprint.size()));
+  }
+  LogWriter writer(logPath, freshLog ? 0 : log.goodBytes, header);
+
+  // 4. Render (thread) -> bounded queue -> CNN (this thread) -> work log.
+  renderer::RenderSettings rs;
+  rs.width = opt.width;
+  rs.height = opt.height;
+  rs.vfov = opt.vfovDeg * kPi / 180.0;
+  rs.validate();
+  std::vector<std::pair<size_t, std::vector<int>>> todo;  // scan index, viewpoint indices
+  size_t remaining = 0;
+  for (size_t s = 0; s < scanList.size(); ++s) {
+    std::vector<int> vps;
+    for (int i = 0; i < scanList[s].graph->size(); ++i)
+      if (!done.count(FeatureStore::key(scanList[s].id, scanList[s].graph->viewpoint(i).id))) vps.push_back(i);
+    remaining += vps.size();
+    if (!vps.empty()) todo.emplace_back(s, std::move(vps));
+  }
+
+  ProgressBar bar("features " + std::to_string(res.viewpoints) + " viewpoints", res.viewpoints, opt.progress);
+  bar.update(done.size());
+  if (remaining > 0) {
+    renderer::BackendRequest req;
+    req.backend = opt.backend;
+    req.threads = opt.renderThreads;
+    std::unique_ptr<renderer::Renderer> rend = renderer::createRenderer(req);
+    res.rendererDescription = rend->description();
+    BoundedQueue queue(size_t(std::max(1, opt.queueDepth)));
+    std::exception_ptr renderError;
+    std::atomic<double> renderSeconds{0};
+    std::thread producer([&] {
+      try {
+        double busy = 0;
+        for (const auto& [s, vps] : todo) {
+          const Scan& sc = scanList[s];
+          Stopwatch t;
+          rend->setScene(scene::loadScene(sc.mesh));
+          for (int i : vps) {
+            const navgraph::Viewpoint& vp = sc.graph->viewpoint(i);
+            RenderedViewpoint item;
+            item.scan = sc.id;
+            item.viewpoint = vp.id;
+            std::vector<renderer::Frame> frames =
+                renderer::renderDiscretizedViews(*rend, vp.position.x, vp.position.y, vp.position.z, rs);
+            item.views.reserve(frames.size());
+            for (auto& f : frames) item.views.push_back(std::move(f.rgb));
+            busy += t.seconds();
+            if (!queue.push(std::move(item))) {
+              renderSeconds = busy;
+              queue.finish();
+              return;
+            }
+            t.reset();
+          }
+        }
+        renderSeconds = busy;
+      } catch (...) {
+        renderError = std::current_exception();
+      }
+      queue.finish();
+    });
+    try {
+      RenderedViewpoint item;
+      while (queue.pop(item)) {
+        Stopwatch t;
+        ViewpointFeatures vf;
+        vf.scan = item.scan;
+        vf.viewpoint = item.viewpoint;
+        vf.imageW = opt.width;
+        vf.imageH = opt.height;
+        vf.vfov = opt.vfovDeg;
+        vf.data = extractor.extract(item.views);
+        res.cnnSeconds += t.seconds();
+        writer.append(encodeRecord(vf, res.dim));
+        done[FeatureStore::key(vf.scan, vf.viewpoint)] = std::move(vf);
+        ++res.computed;
+        bar.update(done.size());
+        if (opt.stopAfter > 0 && res.computed >= opt.stopAfter) break;
+      }
+    } catch (...) {
+      queue.cancel();
+      producer.join();
+      throw;
+    }
+    queue.cancel();
+    producer.join();
+    res.renderSeconds = renderSeconds;
+    if (renderError) std::rethrow_exception(renderError);
+    if (opt.stopAfter > 0 && res.computed >= opt.stopAfter && done.size() < res.viewpoints) {
+      res.seconds = clock.seconds();
+      return res;  // as if killed: the work log stays
+    }
+  }
+  bar.finish();
+
+  // 5. Compact: the store (atomic), then drop the log.
+  FeatureStore store;
+  for (auto& kv : done) store.put(std::move(kv.second));
+  saveFeatureStore(store, opt.out, opt.precision);
+  fs::remove(logPath, ec);
+  res.complete = true;
+  res.seconds = clock.seconds();
+  return res;
+}
+
+}  // namespace justask::features
