@@ -168,6 +168,7 @@ void addBenchCommand(CLI::App& app) {
     if (!json->empty()) r.writeJson(*json);
   });
   addRenderBenchCommand(*bench);
+  addFeatureBenchCommand(*bench);
 }
 
 }  // namespace justask::app

@@ -18,9 +18,12 @@ void addDatasetCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
 /// `bench render`, added under the `bench` subcommand.
 void addRenderBenchCommand(CLI::App& bench);
+/// `bench features`, added under the `bench` subcommand.
+void addFeatureBenchCommand(CLI::App& bench);
 void addRenderCommands(CLI::App& app);
 void addDoctorCommand(CLI::App& app);
 void addFeaturesCommand(CLI::App& app);
+void addCnnCommand(CLI::App& app);
 void addDemoCommand(CLI::App& app);
 
 }  // namespace justask::app

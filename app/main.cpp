@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   justask::app::addRenderCommands(app);
   justask::app::addDoctorCommand(app);
   justask::app::addFeaturesCommand(app);
+  justask::app::addCnnCommand(app);
   justask::app::addBenchCommand(app);
   justask::app::addDemoCommand(app);
   try {

@@ -1,0 +1,49 @@
+// `justask cnn train`: trains the default CNN on views of a dataset's training houses, reports
+// its accuracy on the unseen houses and exports it to ONNX (+ a JSON sidecar).
+// `justask cnn check`: runs the ONNX checker on a model file.
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "commands.h"
+#include "justask/agent/onnx_export.h"
+#include "justask/train/cnn_train.h"
+
+namespace justask::app {
+
+void addCnnCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("cnn", "The default CNN: train it (libtorch) and export it to ONNX");
+  cmd->require_subcommand(1);
+  auto* tr = cmd->add_subcommand("train", "Train the default CNN on a dataset's training houses; ONNX + JSON out");
+  auto o = std::make_shared<train::CnnTrainOptions>();
+  tr->add_option("--dataset", o->dataset, "Dataset folder made by `justask dataset generate`")->required();
+  tr->add_option("--out", o->out, "ONNX file to write (the sidecar .json goes next to it)")->required();
+  tr->add_option("--views", o->viewsPerViewpoint, "Random views of the 36 per viewpoint")->capture_default_str();
+  tr->add_option("--epochs", o->epochs, "Epochs")->capture_default_str();
+  tr->add_option("--batch", o->batch, "Batch size")->capture_default_str();
+  tr->add_option("--lr", o->lr, "Adam learning rate (cosine decay)")->capture_default_str();
+  tr->add_option("--seed", o->seed, "Seed (views, initialisation, order)")->capture_default_str();
+  tr->add_option("--threads", o->threads, "Torch threads (0 = default)")->capture_default_str();
+  tr->add_option("--max-viewpoints", o->maxViewpointsPerScan, "Viewpoints per scan at most (0 = all)")
+      ->capture_default_str();
+  tr->callback([o] {
+    std::ostringstream c;
+    c << "justask cnn train --dataset " << o->dataset << " --out " << o->out << " --views " << o->viewsPerViewpoint
+      << " --epochs " << o->epochs << " --batch " << o->batch << " --lr " << o->lr << " --seed " << o->seed;
+    if (o->maxViewpointsPerScan) c << " --max-viewpoints " << o->maxViewpointsPerScan;
+    o->command = c.str();
+    std::cout << train::formatCnnTrainResult(train::trainDefaultCnn(*o));
+  });
+
+  auto* check = cmd->add_subcommand("check", "Run the ONNX checker (libonnx) on a model file");
+  auto path = std::make_shared<std::string>();
+  check->add_option("model", *path, "ONNX file")->required();
+  check->callback([path] {
+    agent::checkOnnxFile(*path);
+    std::printf("%s: passes the ONNX checker\n", path->c_str());
+  });
+}
+
+}  // namespace justask::app

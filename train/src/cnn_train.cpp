@@ -1,0 +1,351 @@
+#include "justask/train/cnn_train.h"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "justask/agent/cnn_module.h"
+#include "justask/agent/onnx_export.h"
+#include "justask/core/error.h"
+#include "justask/core/file_util.h"
+#include "justask/core/progress.h"
+#include "justask/core/timer.h"
+#include "justask/features/precompute.h"
+#include "justask/navgraph/nav_graph.h"
+#include "justask/renderer/panorama.h"
+#include "justask/renderer/renderer.h"
+#include "justask/scene/mesh_io.h"
+#include "justask/scene/mpcat40.h"
+
+namespace justask::train {
+
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kPi = 3.14159265358979323846;
+/// Room classes: the Matterport region codes (docs/CONVENTIONS.md), '-' = no label.
+const std::string kRoomCodes = "abcdefghijklmnoprstuvwxyzBCDSZ-";
+constexpr int kCategories = 40;  // mpcat40 1..40 (0 void and 41 unlabeled are not targets)
+const float kMean[3] = {0.485f, 0.456f, 0.406f};
+const float kStd[3] = {0.229f, 0.224f, 0.225f};
+
+struct Views {
+  int size = 0;
+  std::vector<uint8_t> pixels;   // N x S x S x 3
+  std::vector<int64_t> room;     // N
+  std::vector<float> objects;    // N x kCategories
+  size_t count() const { return room.size(); }
+};
+
+int roomClass(char code) {
+  const size_t i = kRoomCodes.find(code);
+  return int(i == std::string::npos ? kRoomCodes.size() - 1 : i);
+}
+
+/// The room whose floor box holds the camera, -1 if none.
+int cameraRoom(const scene::Scene& sc, double x, double y, double z) {
+  for (const auto& r : sc.rooms) {
+    if (r.box.empty()) continue;
+    if (x >= r.box.min.x && x <= r.box.max.x && y >= r.box.min.y && y <= r.box.max.y && z >= r.box.min.z - 0.1 &&
+        z <= r.box.max.z + 0.1)
+      return r.index;
+  }
+  return -1;
+}
+
+/// Renders `perViewpoint` seeded views of every viewpoint of the scans, with their targets.
+Views renderViews(const std::string& dataset, const std::vector<std::string>& scans, const CnnTrainOptions& o,
+                  uint64_t seed, const std::string& label) {
+  Views v;
+  v.size = o.size;
+  renderer::RenderSettings rs;
+  rs.width = rs.height = o.size;
+  rs.vfov = o.vfovDeg * kPi / 180.0;
+  rs.semantic = true;
+  rs.validate();
+  auto rend = renderer::createRenderer(renderer::BackendRequest{});
+  std::mt19937_64 rng(seed);
+  const size_t px = size_t(o.size) * size_t(o.size);
+  const size_t minPixels = size_t(std::ceil(o.visibleFraction * double(px)));
+  std::vector<std::shared_ptr<const navgraph::NavGraph>> graphs;
+  size_t total = 0;
+  for (const auto& s : scans) {
+    graphs.push_back(navgraph::NavGraph::loadFile(joinPath(dataset, "connectivity/" + s + "_connectivity.json"), s));
+    size_t n = size_t(graphs.back()->size());
+    if (o.maxViewpointsPerScan > 0) n = std::min(n, o.maxViewpointsPerScan);
+    total += n;
+  }
+  ProgressBar bar(label + ": render " + std::to_string(total) + " viewpoints", total, o.progress);
+  size_t done = 0;
+  for (size_t si = 0; si < scans.size(); ++si) {
+    const std::string mesh = joinPath(dataset, "scans/" + scans[si] + "/" + scans[si] + ".glb");
+    if (!fs::exists(mesh)) throw IoError(mesh + ": mesh of scan '" + scans[si] + "' not found");
+    auto sc = scene::loadScene(mesh);
+    rend->setScene(sc);
+    const auto& g = *graphs[si];
+    int n = g.size();
+    if (o.maxViewpointsPerScan > 0) n = std::min(n, int(o.maxViewpointsPerScan));
+    for (int i = 0; i < n; ++i) {
+      const auto& vp = g.viewpoint(i);
+      const auto all = renderer::discretizedViewPoses(vp.position.x, vp.position.y, vp.position.z);
+      std::vector<int> idx(36);
+      for (int k = 0; k < 36; ++k) idx[size_t(k)] = k;
+      std::shuffle(idx.begin(), idx.end(), rng);
+      std::vector<renderer::CameraPose> poses;
+      for (int k = 0; k < std::min(36, o.viewsPerViewpoint); ++k) poses.push_back(all[size_t(idx[size_t(k)])]);
+      const auto frames = rend->renderMany(poses, rs);
+      const int camRoom = cameraRoom(*sc, vp.position.x, vp.position.y, vp.position.z);
+      for (const auto& f : frames) {
+        v.pixels.insert(v.pixels.end(), f.rgb.data.begin(), f.rgb.data.end());
+        std::vector<size_t> catCount(scene::kMpcat40Count, 0);
+        std::map<int, size_t> roomCount;
+        for (size_t p = 0; p < px; ++p) {
+          const int c = f.labels.category[p];
+          if (c >= 0 && c < scene::kMpcat40Count) ++catCount[size_t(c)];
+          const int inst = f.labels.instance[p];
+          if (inst >= 0 && inst < int(sc->objects.size()) && sc->objects[size_t(inst)].room >= 0)
+            ++roomCount[sc->objects[size_t(inst)].room];
+        }
+        int room = camRoom;
+        size_t best = 0;
+        for (const auto& [r, cnt] : roomCount) {
+          if (cnt > best) best = cnt, room = r;
+        }
+        char code = '-';
+        if (room >= 0 && room < int(sc->rooms.size())) code = sc->rooms[size_t(room)].code;
+        v.room.push_back(roomClass(code));
+        for (int c = 1; c <= kCategories; ++c) v.objects.push_back(catCount[size_t(c)] >= minPixels ? 1.0f : 0.0f);
+      }
+      bar.update(++done);
+    }
+  }
+  bar.finish();
+  return v;
+}
+
+/// Images [from, from + n) as a normalised float tensor [n, 3, S, S].
+torch::Tensor batchTensor(const Views& v, const std::vector<int64_t>& order, size_t from, size_t n) {
+  const size_t img = size_t(v.size) * size_t(v.size) * 3;
+  torch::Tensor u8 = torch::empty({int64_t(n), v.size, v.size, 3}, torch::kUInt8);
+  uint8_t* dst = u8.data_ptr<uint8_t>();
+  for (size_t i = 0; i < n; ++i) std::memcpy(dst + i * img, v.pixels.data() + size_t(order[from + i]) * img, img);
+  torch::Tensor x = u8.permute({0, 3, 1, 2}).to(torch::kFloat).div_(255.0);
+  const torch::Tensor mean = torch::tensor({kMean[0], kMean[1], kMean[2]}).view({1, 3, 1, 1});
+  const torch::Tensor std = torch::tensor({kStd[0], kStd[1], kStd[2]}).view({1, 3, 1, 1});
+  return ((x - mean) / std).contiguous();
+}
+
+struct Scores {
+  double roomAccuracy = 0, microF1 = 0, labelAccuracy = 0;
+};
+
+Scores evaluate(agent::DefaultCnn& net, const Views& v) {
+  net->eval();
+  torch::NoGradGuard nograd;
+  std::vector<int64_t> order(v.count());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = int64_t(i);
+  size_t correct = 0, tp = 0, fp = 0, fn = 0, agree = 0;
+  for (size_t from = 0; from < v.count(); from += 128) {
+    const size_t n = std::min<size_t>(128, v.count() - from);
+    auto [f, room, cats] = net->forward(batchTensor(v, order, from, n));
+    const torch::Tensor pred = room.argmax(1);
+    const torch::Tensor on = cats.gt(0.0);
+    for (size_t i = 0; i < n; ++i) {
+      if (pred[int64_t(i)].item<int64_t>() == v.room[from + i]) ++correct;
+      for (int c = 0; c < kCategories; ++c) {
+        const bool p = on[int64_t(i)][c].item<bool>();
+        const bool t = v.objects[(from + i) * kCategories + size_t(c)] > 0.5f;
+        tp += p && t;
+        fp += p && !t;
+        fn += !p && t;
+        agree += p == t;
+      }
+    }
+  }
+  Scores s;
+  s.roomAccuracy = v.count() ? double(correct) / double(v.count()) : 0;
+  s.microF1 = tp ? 2.0 * double(tp) / double(2 * tp + fp + fn) : 0;
+  s.labelAccuracy = v.count() ? double(agree) / double(v.count() * kCategories) : 0;
+  return s;
+}
+
+}  // namespace
+
+CnnTrainResult trainDefaultCnn(const CnnTrainOptions& o) {
+  Stopwatch total;
+  if (o.out.size() < 6 || o.out.substr(o.out.size() - 5) != ".onnx")
+    throw InvalidArgument("cnn train: --out must end in .onnx, got '" + o.out + "'");
+  if (o.viewsPerViewpoint < 1 || o.viewsPerViewpoint > 36)
+    throw InvalidArgument("cnn train: --views must be in [1, 36], got " + std::to_string(o.viewsPerViewpoint));
+  if (o.epochs < 1 || o.batch < 2) throw InvalidArgument("cnn train: --epochs >= 1 and --batch >= 2 required");
+  if (o.size < 32) throw InvalidArgument("cnn train: --size must be at least 32");
+  if (o.threads > 0) torch::set_num_threads(o.threads);
+  torch::manual_seed(o.seed);
+
+  const std::vector<std::string> trainScans = features::datasetSplitScans(o.dataset, "train");
+  std::vector<std::string> testScans = features::datasetSplitScans(o.dataset, "val_unseen");
+  for (const auto& s : features::datasetSplitScans(o.dataset, "test"))
+    if (std::find(testScans.begin(), testScans.end(), s) == testScans.end()) testScans.push_back(s);
+  for (const auto& s : testScans)
+    if (std::find(trainScans.begin(), trainScans.end(), s) != trainScans.end())
+      throw InvalidArgument("cnn train: scan '" + s + "' is in both the training and the unseen splits");
+
+  CnnTrainResult r;
+  Stopwatch clock;
+  const Views train = renderViews(o.dataset, trainScans, o, o.seed, "train houses");
+  const Views test = renderViews(o.dataset, testScans, o, o.seed + 1000003, "unseen houses");
+  r.renderSeconds = clock.seconds();
+  r.trainImages = train.count();
+  r.testImages = test.count();
+  r.trainScans = int(trainScans.size());
+  r.testScans = int(testScans.size());
+  if (train.count() < size_t(o.batch)) throw InvalidArgument("cnn train: fewer training images than one batch");
+
+  // Majority baseline: the most frequent training room type, on the unseen houses.
+  {
+    std::vector<size_t> counts(kRoomCodes.size(), 0);
+    for (auto c : train.room) ++counts[size_t(c)];
+    const int64_t major = int64_t(std::max_element(counts.begin(), counts.end()) - counts.begin());
+    size_t hit = 0;
+    for (auto c : test.room) hit += c == major;
+    r.roomMajorityBaseline = test.count() ? double(hit) / double(test.count()) : 0;
+  }
+
+  agent::DefaultCnn net(agent::DefaultCnnLayout{}, int(kRoomCodes.size()), kCategories);
+  torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(o.lr).weight_decay(o.weightDecay));
+  const size_t stepsPerEpoch = train.count() / size_t(o.batch);
+  const size_t steps = stepsPerEpoch * size_t(o.epochs);
+  std::mt19937_64 rng(o.seed * 7 + 1);
+  clock.reset();
+  ProgressBar bar("train default CNN: " + std::to_string(o.epochs) + " epochs x " + std::to_string(stepsPerEpoch) +
+                      " steps",
+                  steps, o.progress);
+  size_t step = 0;
+  double lossSum = 0;
+  for (int e = 0; e < o.epochs; ++e) {
+    net->train();
+    std::vector<int64_t> order(train.count());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = int64_t(i);
+    std::shuffle(order.begin(), order.end(), rng);
+    lossSum = 0;
+    for (size_t b = 0; b < stepsPerEpoch; ++b, ++step) {
+      const double lr = o.lr * 0.5 * (1.0 + std::cos(kPi * double(step) / double(steps)));
+      for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+      const size_t from = b * size_t(o.batch);
+      torch::Tensor x = batchTensor(train, order, from, size_t(o.batch));
+      // Horizontal flips of half of the batch (room and object targets do not change).
+      x.slice(0, 0, o.batch / 2) = x.slice(0, 0, o.batch / 2).flip({3});
+      std::vector<int64_t> rooms(size_t(o.batch));
+      std::vector<float> objs(size_t(o.batch) * kCategories);
+      for (int i = 0; i < o.batch; ++i) {
+        const size_t k = size_t(order[from + size_t(i)]);
+        rooms[size_t(i)] = train.room[k];
+        std::copy_n(train.objects.begin() + long(k * kCategories), kCategories, objs.begin() + long(size_t(i) * kCategories));
+      }
+      const torch::Tensor roomT = torch::tensor(rooms, torch::kLong);
+      const torch::Tensor objT = torch::from_blob(objs.data(), {o.batch, kCategories}, torch::kFloat).clone();
+      auto [f, roomLogits, catLogits] = net->forward(x);
+      torch::Tensor loss = torch::nn::functional::cross_entropy(roomLogits, roomT) +
+                           torch::nn::functional::binary_cross_entropy_with_logits(catLogits, objT);
+      opt.zero_grad();
+      loss.backward();
+      opt.step();
+      lossSum += loss.item<double>();
+      bar.update(step + 1);
+    }
+  }
+  bar.finish();
+  r.trainSeconds = clock.seconds();
+
+  const Scores unseen = evaluate(net, test);
+  r.roomAccuracy = unseen.roomAccuracy;
+  r.objectMicroF1 = unseen.microF1;
+  r.objectLabelAccuracy = unseen.labelAccuracy;
+  r.trainRoomAccuracy = evaluate(net, train).roomAccuracy;
+
+  // Export: the feature net, batch norm folded.
+  net->eval();
+  const agent::NetSpec spec = net->toSpec();
+  r.dim = spec.featureDim();
+  r.multiplyAdds = spec.multiplyAdds();
+  r.parameters = spec.parameters();
+  r.onnx = o.out;
+  r.json = o.out.substr(0, o.out.size() - 5) + ".json";
+  std::ostringstream doc;
+  doc << "justask default CNN: 36-view features, D = " << r.dim << "; trained with `" << o.command << "`";
+  agent::writeOnnx(spec, r.onnx, doc.str());
+  r.seconds = total.seconds();
+
+  nlohmann::json j;
+  j["model"] = fs::path(r.onnx).filename().string();
+  j["output"] = "features";
+  j["feature_dim"] = r.dim;
+  j["input"] = {3, o.size, o.size};
+  j["preprocess"] = {{"resize", o.size},
+                     {"crop", o.size},
+                     {"bgr", false},
+                     {"scale", 1.0 / 255.0},
+                     {"mean", {kMean[0], kMean[1], kMean[2]}},
+                     {"std", {kStd[0], kStd[1], kStd[2]}}};
+  j["views"] = {{"width", o.size},
+                {"height", o.size},
+                {"vfov_deg", o.vfovDeg},
+                {"note", "trained on square renders; 640x480 views (vfov 60) resized and centre-cropped by the "
+                         "preprocessing above show the same field"}};
+  j["multiply_adds"] = r.multiplyAdds;
+  j["parameters"] = r.parameters;
+  j["architecture"] = "4x4 stride-4 conv 3->16, 3x3 stride-2 convs 16->32->64->128->256, batch norm folded, ReLU, "
+                      "global average pool";
+  std::vector<std::string> cats;
+  for (int c = 1; c <= kCategories; ++c) cats.push_back(scene::mpcat40()[size_t(c)].name);
+  j["training"] = {{"command", o.command},
+                   {"dataset", o.dataset},
+                   {"seed", o.seed},
+                   {"train_scans", r.trainScans},
+                   {"train_images", r.trainImages},
+                   {"views_per_viewpoint", o.viewsPerViewpoint},
+                   {"epochs", o.epochs},
+                   {"batch", o.batch},
+                   {"lr", o.lr},
+                   {"render_seconds", r.renderSeconds},
+                   {"train_seconds", r.trainSeconds},
+                   {"final_epoch_mean_loss", stepsPerEpoch ? lossSum / double(stepsPerEpoch) : 0.0},
+                   {"targets", "room type in view (classes = Matterport region codes) and visible mpcat40 "
+                               "categories 1..40 (>= " + std::to_string(o.visibleFraction * 100) + "% of pixels)"},
+                   {"room_classes", kRoomCodes},
+                   {"categories", cats}};
+  j["accuracy_unseen"] = {{"scans", testScans},
+                          {"images", r.testImages},
+                          {"room_top1", r.roomAccuracy},
+                          {"room_majority_baseline", r.roomMajorityBaseline},
+                          {"objects_micro_f1", r.objectMicroF1},
+                          {"objects_label_accuracy", r.objectLabelAccuracy},
+                          {"train_room_top1", r.trainRoomAccuracy}};
+  writeFileAtomic(r.json, j.dump(2) + "\n");
+  return r;
+}
+
+std::string formatCnnTrainResult(const CnnTrainResult& r) {
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(3);
+  o << "default CNN: D = " << r.dim << ", " << double(r.multiplyAdds) / 1e6 << " M multiply-adds, " << r.parameters
+    << " parameters\n";
+  o << "  trained on " << r.trainImages << " views of " << r.trainScans << " training houses (render "
+    << r.renderSeconds << " s, train " << r.trainSeconds << " s)\n";
+  o << "  unseen houses (" << r.testScans << ", " << r.testImages << " views): room type top-1 " << r.roomAccuracy
+    << " (majority baseline " << r.roomMajorityBaseline << ", training views " << r.trainRoomAccuracy
+    << "), objects micro-F1 " << r.objectMicroF1 << ", label accuracy " << r.objectLabelAccuracy << "\n";
+  o << "  -> " << r.onnx << " and " << r.json << " in " << r.seconds << " s\n";
+  return o.str();
+}
+
+}  // namespace justask::train
