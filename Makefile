@@ -33,6 +33,7 @@ bench: build
 	  ./$(BUILD)/app/justask bench sim --graphs $(BUILD)/demo/dataset/connectivity --json $(BUILD)/bench-sim.json; \
 	fi
 	./$(BUILD)/app/justask bench render --json $(BUILD)/bench-render.json
+	./$(BUILD)/app/justask bench features --json $(BUILD)/bench-features.json
 
 format:
 	@clang-format -i $$(git ls-files '*.h' '*.cpp')

@@ -24,6 +24,7 @@ void addCnnCommand(CLI::App& app) {
   tr->add_option("--epochs", o->epochs, "Epochs")->capture_default_str();
   tr->add_option("--batch", o->batch, "Batch size")->capture_default_str();
   tr->add_option("--lr", o->lr, "Adam learning rate (cosine decay)")->capture_default_str();
+  tr->add_option("--crop", o->trainCrop, "Random training crops of this side (0 = whole views)")->capture_default_str();
   tr->add_option("--seed", o->seed, "Seed (views, initialisation, order)")->capture_default_str();
   tr->add_option("--threads", o->threads, "Torch threads (0 = default)")->capture_default_str();
   tr->add_option("--max-viewpoints", o->maxViewpointsPerScan, "Viewpoints per scan at most (0 = all)")
@@ -31,7 +32,7 @@ void addCnnCommand(CLI::App& app) {
   tr->callback([o] {
     std::ostringstream c;
     c << "justask cnn train --dataset " << o->dataset << " --out " << o->out << " --views " << o->viewsPerViewpoint
-      << " --epochs " << o->epochs << " --batch " << o->batch << " --lr " << o->lr << " --seed " << o->seed;
+      << " --epochs " << o->epochs << " --batch " << o->batch << " --lr " << o->lr << " --crop " << o->trainCrop << " --seed " << o->seed;
     if (o->maxViewpointsPerScan) c << " --max-viewpoints " << o->maxViewpointsPerScan;
     o->command = c.str();
     std::cout << train::formatCnnTrainResult(train::trainDefaultCnn(*o));

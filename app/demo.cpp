@@ -2,6 +2,7 @@
 // default dataset once (resumable, reused afterwards), plays a scripted episode through the
 // simulator, runs the baseline agents on the unseen houses and scores them.
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -10,6 +11,7 @@
 #include "commands.h"
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
+#include "justask/features/precompute.h"
 #include "justask/navgraph/baselines.h"
 #include "justask/navgraph/dataset.h"
 #include "justask/navgraph/graph_stats.h"
@@ -106,6 +108,27 @@ void runDemo(const DemoOptions& d) {
     std::cout << "   " << r->description() << ": 36 views, an equirect and a snapshot with "
               << st.navigableLocations.size() - 1 << " candidate(s) -> " << dir << "\n";
   }
+  // ---- features step (issue 5): the default CNN on the unseen houses ----
+  std::cout << "== 5. features of the unseen houses with the default CNN (justask features)\n";
+  {
+    features::PrecomputeOptions fo;
+    fo.dataset = data;
+    fo.out = joinPath(d.out, "features/default_cnn_unseen.h5");
+    for (const char* split : {"val_unseen", "test"}) {
+      for (const auto& scan : features::datasetSplitScans(data, split)) {
+        if (std::find(fo.scans.begin(), fo.scans.end(), scan) == fo.scans.end()) fo.scans.push_back(scan);
+      }
+    }
+    fo.width = fo.height = 224;  // the default CNN's input; 640x480 gives the same field after its crop
+    const features::PrecomputeResult fr = features::precomputeFeatures(fo);
+    if (fr.alreadyDone) {
+      std::cout << "   " << fo.out << " already there (reused)\n";
+    } else {
+      std::printf("   %zu viewpoints of %zu houses x 36 views x %d -> %s in %.1f s (%s)\n", fr.viewpoints,
+                  fo.scans.size(), fr.dim, fo.out.c_str(), fr.seconds, fr.model.c_str());
+    }
+  }
+  // ---- end of the features step ----
   std::cout << "done: files under " << d.out << "\n";
 }
 

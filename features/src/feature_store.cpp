@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <charconv>
@@ -15,10 +16,13 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <limits>
 #include <string_view>
+#include <thread>
 #include <utility>
+#include <vector>
 
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
@@ -410,14 +414,69 @@ std::vector<std::string> FeatureStore::keys() const {
 // -----------------------------------------------------------------------------------------
 // TSV
 
+namespace {
+
+/// Decodes one non-empty TSV row (without its line ending). `expectedBytes` 0 = any D.
+ViewpointFeatures decodeTsvRow(const std::string& path, std::string_view line, std::size_t lineNo,
+                               std::size_t expectedBytes) {
+  const std::string where = "line " + std::to_string(lineNo);
+  std::string error;
+  std::string_view cols[6];
+  std::size_t ncols = 0, start = 0;
+  while (true) {
+    std::size_t tab = line.find('\t', start);
+    std::string_view col = line.substr(start, tab == std::string_view::npos ? std::string_view::npos : tab - start);
+    if (ncols < 6) cols[ncols] = col;
+    ++ncols;
+    if (tab == std::string_view::npos) break;
+    start = tab + 1;
+  }
+  if (ncols != 6)
+    throw FormatError(path, where,
+                      "expected 6 tab-separated columns (scanId, viewpointId, image_w, "
+                      "image_h, vfov, features), found " + std::to_string(ncols));
+  ViewpointFeatures vf;
+  for (int c = 0; c < 2; ++c)
+    if (cols[c].empty()) throw FormatError(path, where, std::string(kColumns[c]) + ": empty");
+  vf.scan.assign(cols[0]);
+  vf.viewpoint.assign(cols[1]);
+  if (!parseInt(cols[2], vf.imageW))
+    throw FormatError(path, where, "image_w: not an integer: '" + std::string(cols[2]) + "'");
+  if (!parseInt(cols[3], vf.imageH))
+    throw FormatError(path, where, "image_h: not an integer: '" + std::string(cols[3]) + "'");
+  if (!parseDouble(cols[4], vf.vfov))
+    throw FormatError(path, where, "vfov: not a number: '" + std::string(cols[4]) + "'");
+
+  std::size_t bytes = 0;
+  if (!base64DecodedSize(cols[5], bytes, error)) throw FormatError(path, where, error);
+  if (expectedBytes == 0) {
+    if (bytes % (4 * kViews) != 0)
+      throw FormatError(path, where,
+                        "features: " + std::to_string(bytes) + " bytes, not 36 x D float32 (a multiple of 144)");
+  } else if (bytes != expectedBytes) {
+    throw FormatError(path, where,
+                      "features: " + std::to_string(bytes) + " bytes, expected 36 x " +
+                          std::to_string(expectedBytes / 4 / kViews) + " float32 = " + std::to_string(expectedBytes) +
+                          " bytes (D from the first row)");
+  }
+  vf.data.resize(bytes / 4);
+  if (!base64Decode(cols[5], reinterpret_cast<unsigned char*>(vf.data.data()), error))
+    throw FormatError(path, where, error);
+  return vf;
+}
+
+}  // namespace
+
 FeatureStore readTsv(const std::string& path) {
   MappedFile file(path);
   std::string_view text = file.view();
-  FeatureStore store;
-  std::size_t expectedBytes = 0;
-  std::size_t pos = 0;
-  std::size_t lineNo = 0;
-  std::string error;
+  // 1. Split into rows (blank lines tolerated, e.g. a trailing one).
+  struct Row {
+    std::string_view line;
+    std::size_t lineNo;
+  };
+  std::vector<Row> rows;
+  std::size_t pos = 0, lineNo = 0;
   while (pos < text.size()) {
     ++lineNo;
     std::size_t end = text.find('\n', pos);
@@ -425,57 +484,43 @@ FeatureStore readTsv(const std::string& path) {
     std::string_view line = text.substr(pos, end - pos);
     pos = end + 1;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    if (line.empty()) continue;  // tolerate blank lines (e.g. a trailing one)
-    const std::string where = "line " + std::to_string(lineNo);
-
-    std::string_view cols[6];
-    std::size_t ncols = 0, start = 0;
+    if (!line.empty()) rows.push_back({line, lineNo});
+  }
+  FeatureStore store;
+  if (rows.empty()) return store;
+  // 2. Decode: the first row fixes D, the rest in parallel; the first bad row (in file order)
+  // is the one reported.
+  std::vector<ViewpointFeatures> decoded(rows.size());
+  decoded[0] = decodeTsvRow(path, rows[0].line, rows[0].lineNo, 0);
+  const std::size_t expectedBytes = decoded[0].data.size() * sizeof(float);
+  std::vector<std::exception_ptr> errors(rows.size());
+  const std::size_t threads =
+      std::max<std::size_t>(1, std::min<std::size_t>(std::thread::hardware_concurrency(), rows.size() / 64));
+  std::atomic<std::size_t> next{1};
+  auto work = [&] {
     while (true) {
-      std::size_t tab = line.find('\t', start);
-      std::string_view col =
-          line.substr(start, tab == std::string_view::npos ? std::string_view::npos : tab - start);
-      if (ncols < 6) cols[ncols] = col;
-      ++ncols;
-      if (tab == std::string_view::npos) break;
-      start = tab + 1;
+      const std::size_t first = next.fetch_add(32);
+      if (first >= rows.size()) return;
+      for (std::size_t i = first; i < std::min(rows.size(), first + 32); ++i) {
+        try {
+          decoded[i] = decodeTsvRow(path, rows[i].line, rows[i].lineNo, expectedBytes);
+        } catch (...) {
+          errors[i] = std::current_exception();
+        }
+      }
     }
-    if (ncols != 6)
-      throw FormatError(path, where,
-                        "expected 6 tab-separated columns (scanId, viewpointId, image_w, "
-                        "image_h, vfov, features), found " + std::to_string(ncols));
-    ViewpointFeatures vf;
-    for (int c = 0; c < 2; ++c)
-      if (cols[c].empty()) throw FormatError(path, where, std::string(kColumns[c]) + ": empty");
-    vf.scan.assign(cols[0]);
-    vf.viewpoint.assign(cols[1]);
-    if (!parseInt(cols[2], vf.imageW))
-      throw FormatError(path, where, "image_w: not an integer: '" + std::string(cols[2]) + "'");
-    if (!parseInt(cols[3], vf.imageH))
-      throw FormatError(path, where, "image_h: not an integer: '" + std::string(cols[3]) + "'");
-    if (!parseDouble(cols[4], vf.vfov))
-      throw FormatError(path, where, "vfov: not a number: '" + std::string(cols[4]) + "'");
-
-    std::size_t bytes = 0;
-    if (!base64DecodedSize(cols[5], bytes, error)) throw FormatError(path, where, error);
-    if (expectedBytes == 0) {
-      if (bytes % (4 * kViews) != 0)
-        throw FormatError(path, where,
-                          "features: " + std::to_string(bytes) +
-                              " bytes, not 36 x D float32 (a multiple of 144)");
-      expectedBytes = bytes;
-    } else if (bytes != expectedBytes) {
-      throw FormatError(path, where,
-                        "features: " + std::to_string(bytes) + " bytes, expected 36 x " +
-                            std::to_string(expectedBytes / 4 / kViews) + " float32 = " +
-                            std::to_string(expectedBytes) + " bytes (D from the first row)");
-    }
-    vf.data.resize(bytes / 4);
-    if (!base64Decode(cols[5], reinterpret_cast<unsigned char*>(vf.data.data()), error))
-      throw FormatError(path, where, error);
+  };
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (errors[i]) std::rethrow_exception(errors[i]);
+    const ViewpointFeatures& vf = decoded[i];
     if (store.contains(vf.scan, vf.viewpoint))
-      throw FormatError(path, where,
+      throw FormatError(path, "line " + std::to_string(rows[i].lineNo),
                         "duplicate viewpoint '" + FeatureStore::key(vf.scan, vf.viewpoint) + "'");
-    store.put(std::move(vf));
+    store.put(std::move(decoded[i]));
   }
   return store;
 }

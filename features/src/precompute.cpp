@@ -439,6 +439,11 @@ PrecomputeResult precomputeFeatures(const PrecomputeOptions& opt) {
     header += fingerprint;
     put(header, fnv1a(fingerprint.data(), fingerprint.size()));
   }
+  {
+    const fs::path parent = fs::path(opt.out).parent_path();
+    if (!parent.empty()) fs::create_directories(parent, ec);
+    if (ec) throw IoError("features: cannot create the folder " + parent.string() + ": " + ec.message());
+  }
   LogWriter writer(logPath, freshLog ? 0 : log.goodBytes, header);
 
   // 4. Render (thread) -> bounded queue -> CNN (this thread) -> work log.

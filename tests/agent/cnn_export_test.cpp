@@ -135,7 +135,9 @@ TEST(CnnExport, ResNet50SizedNetIsValidAndAgrees) {
   EXPECT_NEAR(double(spec.multiplyAdds()), 4.1e9, 0.2e9);
   const std::string path = dir + "/resnet.onnx";
   writeOnnx(spec, path);
-  if (havePythonOnnx()) EXPECT_EQ(pythonCheck(path), 0);
+  if (havePythonOnnx()) {
+    EXPECT_EQ(pythonCheck(path), 0);
+  }
   justask::features::FeatureExtractor cv(cvOptions(path));
   int h = 0, w = 0;
   const std::vector<justask::renderer::ImageRGB> two(renders().begin(), renders().begin() + 2);
@@ -153,7 +155,9 @@ TEST(CnnExport, ShippedDefaultCnnIsValidAndAgrees) {
   if (!fs::exists(model)) GTEST_SKIP() << model << " is not there yet (train it with `justask cnn train`)";
   EXPECT_LE(fs::file_size(model), 20u * 1024 * 1024);
   EXPECT_NO_THROW(checkOnnxFile(model));
-  if (havePythonOnnx()) EXPECT_EQ(pythonCheck(model), 0);
+  if (havePythonOnnx()) {
+    EXPECT_EQ(pythonCheck(model), 0);
+  }
   const auto opts = justask::features::modelExtractorOptions(model);
   EXPECT_EQ(opts.pre.crop, 224);
   justask::features::FeatureExtractor cv(opts);

@@ -165,7 +165,7 @@ TEST(FeaturesPrecompute, KilledCommandResumesToTheSameBytes) {
   const std::string dir = justask::testing::freshDir("precompute_kill");
   const std::string base = quote(JUSTASK_BINARY) + " features --dataset " + quote(fixture().dataset) + " --model " +
                            quote(fixture().model) + " --scans " + fixture().scan +
-                           " --width 320 --height 240 --no-progress --threads 1 --render-threads 1 --out ";
+                           " --width 192 --height 144 --no-progress --threads 1 --render-threads 1 --out ";
   ASSERT_EQ(std::system((base + quote(dir + "/full.tsv") + " > /dev/null").c_str()), 0);
   // Start, wait for a few records in the work log, kill -9.
   const std::string out = dir + "/killed.tsv";

@@ -147,21 +147,27 @@ struct Scores {
   double roomAccuracy = 0, microF1 = 0, labelAccuracy = 0;
 };
 
-Scores evaluate(agent::DefaultCnn& net, const Views& v) {
+/// Scores on the first `limit` images (0 = all).
+Scores evaluate(agent::DefaultCnn& net, const Views& v, size_t limit = 0) {
   net->eval();
   torch::NoGradGuard nograd;
-  std::vector<int64_t> order(v.count());
+  const size_t count = limit ? std::min(limit, v.count()) : v.count();
+  std::vector<int64_t> order(count);
   for (size_t i = 0; i < order.size(); ++i) order[i] = int64_t(i);
   size_t correct = 0, tp = 0, fp = 0, fn = 0, agree = 0;
-  for (size_t from = 0; from < v.count(); from += 128) {
-    const size_t n = std::min<size_t>(128, v.count() - from);
+  for (size_t from = 0; from < count; from += 128) {
+    const size_t n = std::min<size_t>(128, count - from);
     auto [f, room, cats] = net->forward(batchTensor(v, order, from, n));
     const torch::Tensor pred = room.argmax(1);
     const torch::Tensor on = cats.gt(0.0);
+    const torch::Tensor predC = pred.to(torch::kLong).contiguous();
+    const torch::Tensor onC = on.to(torch::kUInt8).contiguous();
+    const int64_t* pr = predC.data_ptr<int64_t>();
+    const uint8_t* onP = onC.data_ptr<uint8_t>();
     for (size_t i = 0; i < n; ++i) {
-      if (pred[int64_t(i)].item<int64_t>() == v.room[from + i]) ++correct;
+      if (pr[i] == v.room[from + i]) ++correct;
       for (int c = 0; c < kCategories; ++c) {
-        const bool p = on[int64_t(i)][c].item<bool>();
+        const bool p = onP[i * kCategories + size_t(c)] != 0;
         const bool t = v.objects[(from + i) * kCategories + size_t(c)] > 0.5f;
         tp += p && t;
         fp += p && !t;
@@ -171,9 +177,9 @@ Scores evaluate(agent::DefaultCnn& net, const Views& v) {
     }
   }
   Scores s;
-  s.roomAccuracy = v.count() ? double(correct) / double(v.count()) : 0;
+  s.roomAccuracy = count ? double(correct) / double(count) : 0;
   s.microF1 = tp ? 2.0 * double(tp) / double(2 * tp + fp + fn) : 0;
-  s.labelAccuracy = v.count() ? double(agree) / double(v.count() * kCategories) : 0;
+  s.labelAccuracy = count ? double(agree) / double(count * kCategories) : 0;
   return s;
 }
 
@@ -187,6 +193,8 @@ CnnTrainResult trainDefaultCnn(const CnnTrainOptions& o) {
     throw InvalidArgument("cnn train: --views must be in [1, 36], got " + std::to_string(o.viewsPerViewpoint));
   if (o.epochs < 1 || o.batch < 2) throw InvalidArgument("cnn train: --epochs >= 1 and --batch >= 2 required");
   if (o.size < 32) throw InvalidArgument("cnn train: --size must be at least 32");
+  if (o.trainCrop < 0 || o.trainCrop > o.size)
+    throw InvalidArgument("cnn train: --crop must be in [0, size], got " + std::to_string(o.trainCrop));
   if (o.threads > 0) torch::set_num_threads(o.threads);
   torch::manual_seed(o.seed);
 
@@ -243,6 +251,17 @@ CnnTrainResult trainDefaultCnn(const CnnTrainOptions& o) {
       torch::Tensor x = batchTensor(train, order, from, size_t(o.batch));
       // Horizontal flips of half of the batch (room and object targets do not change).
       x.slice(0, 0, o.batch / 2) = x.slice(0, 0, o.batch / 2).flip({3});
+      // Random crops: a quarter to half the cost per image; the net is fully convolutional
+      // with a global pool, so it runs on whole views afterwards.
+      if (o.trainCrop > 0 && o.trainCrop < o.size) {
+        std::uniform_int_distribution<int> off(0, o.size - o.trainCrop);
+        std::vector<torch::Tensor> crops;
+        for (int i = 0; i < o.batch; ++i) {
+          const int y0 = off(rng), x0 = off(rng);
+          crops.push_back(x[i].slice(1, y0, y0 + o.trainCrop).slice(2, x0, x0 + o.trainCrop));
+        }
+        x = torch::stack(crops).contiguous();
+      }
       std::vector<int64_t> rooms(size_t(o.batch));
       std::vector<float> objs(size_t(o.batch) * kCategories);
       for (int i = 0; i < o.batch; ++i) {
@@ -269,7 +288,7 @@ CnnTrainResult trainDefaultCnn(const CnnTrainOptions& o) {
   r.roomAccuracy = unseen.roomAccuracy;
   r.objectMicroF1 = unseen.microF1;
   r.objectLabelAccuracy = unseen.labelAccuracy;
-  r.trainRoomAccuracy = evaluate(net, train).roomAccuracy;
+  r.trainRoomAccuracy = evaluate(net, train, 2048).roomAccuracy;
 
   // Export: the feature net, batch norm folded.
   net->eval();
@@ -315,6 +334,7 @@ CnnTrainResult trainDefaultCnn(const CnnTrainOptions& o) {
                    {"epochs", o.epochs},
                    {"batch", o.batch},
                    {"lr", o.lr},
+                   {"train_crop", o.trainCrop},
                    {"render_seconds", r.renderSeconds},
                    {"train_seconds", r.trainSeconds},
                    {"final_epoch_mean_loss", stepsPerEpoch ? lossSum / double(stepsPerEpoch) : 0.0},

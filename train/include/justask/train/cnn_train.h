@@ -26,6 +26,7 @@ struct CnnTrainOptions {
   int threads = 0;              ///< torch intra-op threads, 0 = torch's default
   double visibleFraction = 0.01;  ///< share of the pixels for a category to count as visible
   int size = 224;               ///< rendered view side, pixels (square)
+  int trainCrop = 0;            ///< random square crops of this side while training, 0 = none
   double vfovDeg = 60;          ///< vertical FOV of the rendered views, degrees
   std::size_t maxViewpointsPerScan = 0;  ///< 0 = all (tests use a few)
   std::string command;          ///< recorded in the sidecar
