@@ -169,6 +169,7 @@ void addBenchCommand(CLI::App& app) {
   });
   addRenderBenchCommand(*bench);
   addFeatureBenchCommand(*bench);
+  addTrainBenchCommand(*bench);
 }
 
 }  // namespace justask::app

@@ -20,10 +20,18 @@ void addBenchCommand(CLI::App& app);
 void addRenderBenchCommand(CLI::App& bench);
 /// `bench features`, added under the `bench` subcommand.
 void addFeatureBenchCommand(CLI::App& bench);
+/// `bench train`, added under the `bench` subcommand.
+void addTrainBenchCommand(CLI::App& bench);
 void addRenderCommands(CLI::App& app);
 void addDoctorCommand(CLI::App& app);
 void addFeaturesCommand(CLI::App& app);
 void addCnnCommand(CLI::App& app);
 void addDemoCommand(CLI::App& app);
+/// `agent train|eval`.
+void addAgentCommand(CLI::App& app);
+/// `experiment mc|asa|noise`.
+void addExperimentCommand(CLI::App& app);
+/// `report RESULTS -o report.html`.
+void addReportCommand(CLI::App& app);
 
 }  // namespace justask::app

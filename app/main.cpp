@@ -24,6 +24,9 @@ int main(int argc, char** argv) {
   justask::app::addFeaturesCommand(app);
   justask::app::addCnnCommand(app);
   justask::app::addBenchCommand(app);
+  justask::app::addAgentCommand(app);
+  justask::app::addExperimentCommand(app);
+  justask::app::addReportCommand(app);
   justask::app::addDemoCommand(app);
   try {
     app.parse(argc, argv);

@@ -1,0 +1,91 @@
+#pragma once
+// The EnvDrop base agent (docs/CONVENTIONS.md, "EnvDrop base agent"): a bidirectional LSTM
+// instruction encoder and an attentive LSTMCell decoder that scores candidate views, plus the
+// A2C critic. Sizes come from ModelConfig; the defaults are EnvDrop's.
+
+#include <nlohmann/json.hpp>
+#include <torch/torch.h>
+
+#include <string>
+
+namespace justask::agent {
+
+struct ModelConfig {
+  int vocabSize = 0;        ///< words, <BOS> included (from the vocab file)
+  int featureSize = 2048;   ///< D of the image features; 0 = blind (angle features only)
+  int angleSize = 128;      ///< angle feature size
+  int wordEmbedding = 256;  ///< word embedding
+  int hidden = 512;         ///< decoder hidden size; the encoder has hidden/2 per direction
+  int actionEmbedding = 64; ///< embedding of the agent's heading/elevation angle feature
+  double dropout = 0.5;     ///< dropout on embeddings and hidden states
+  double featureDropout = 0.3;  ///< dropout on the image part of view and candidate features
+  int maxInstructionLength = 80;
+
+  /// Size of one view / candidate feature: D + angle size.
+  int viewFeatureSize() const { return featureSize + angleSize; }
+  nlohmann::json toJson() const;
+  /// Reads the keys present in `j` over the defaults; unknown keys or bad values throw
+  /// InvalidArgument naming the key.
+  static ModelConfig fromJson(const nlohmann::json& j);
+};
+
+/// h~ = tanh(W [attended; h]) attention (EnvDrop's SoftDotAttention).
+struct SoftDotAttentionImpl : torch::nn::Module {
+  SoftDotAttentionImpl(int queryDim, int contextDim);
+  /// Attention weights-applied context [B, C] and the logits [B, N] (masked positions -inf
+  /// when `mask` (true = ignore) is given).
+  std::pair<torch::Tensor, torch::Tensor> attend(const torch::Tensor& h, const torch::Tensor& context,
+                                                 const torch::Tensor& mask = {});
+  /// tanh(W [attended; h]) and the weights.
+  std::pair<torch::Tensor, torch::Tensor> tilde(const torch::Tensor& h, const torch::Tensor& context,
+                                                const torch::Tensor& mask = {});
+  torch::nn::Linear linearIn{nullptr}, linearOut{nullptr};
+};
+TORCH_MODULE(SoftDotAttention);
+
+/// The encoder's output for a batch of instructions.
+struct EncodedInstructions {
+  torch::Tensor context;  ///< [B, L, hidden]
+  torch::Tensor mask;     ///< [B, L] bool, true at padding
+  torch::Tensor h, c;     ///< decoder initial state [B, hidden]
+};
+
+/// The decoder state carried between steps.
+struct DecoderState {
+  torch::Tensor hTilde;  ///< fed back as the LSTM hidden (EnvDrop)
+  torch::Tensor h;       ///< LSTM output (the critic's input)
+  torch::Tensor c;
+};
+
+struct EnvDropModelImpl : torch::nn::Module {
+  explicit EnvDropModelImpl(const ModelConfig& config);
+
+  /// tokens [B, L] int64 (padded with 0), lengths [B] int64 (tokens up to and including EOS).
+  EncodedInstructions encode(const torch::Tensor& tokens, const torch::Tensor& lengths);
+  /// One decoder step. action [B, angleSize]: the angle feature of the agent's heading;
+  /// views [B, 36, F]; candidates [B, K, F]; candidateMask [B, K] true at padding.
+  /// Returns the new state and the candidate logits [B, K] (padding -inf).
+  std::pair<DecoderState, torch::Tensor> step(const torch::Tensor& action, torch::Tensor views,
+                                              torch::Tensor candidates, const torch::Tensor& candidateMask,
+                                              const DecoderState& state, const EncodedInstructions& enc);
+  /// The critic's value of a decoder state [B].
+  torch::Tensor value(const DecoderState& state);
+
+  const ModelConfig& config() const { return config_; }
+
+  ModelConfig config_;
+  torch::nn::Embedding embedding{nullptr};
+  torch::nn::LSTM encoderLstm{nullptr};
+  torch::nn::Linear encoderToDecoder{nullptr};
+  torch::nn::Sequential actionEmbed{nullptr};
+  torch::nn::LSTMCell decoderLstm{nullptr};
+  SoftDotAttention featureAttention{nullptr}, instructionAttention{nullptr}, candidateAttention{nullptr};
+  torch::nn::Sequential critic{nullptr};
+  torch::nn::Dropout drop{nullptr}, featureDrop{nullptr};
+};
+TORCH_MODULE(EnvDropModel);
+
+/// Number of parameters.
+int64_t parameterCount(torch::nn::Module& m);
+
+}  // namespace justask::agent

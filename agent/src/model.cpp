@@ -1,0 +1,151 @@
+#include "justask/agent/model.h"
+
+#include "justask/core/error.h"
+
+namespace justask::agent {
+
+namespace F = torch::nn::functional;
+
+nlohmann::json ModelConfig::toJson() const {
+  return {{"vocab_size", vocabSize},         {"feature_size", featureSize},
+          {"angle_size", angleSize},         {"word_embedding", wordEmbedding},
+          {"hidden", hidden},                {"action_embedding", actionEmbedding},
+          {"dropout", dropout},              {"feature_dropout", featureDropout},
+          {"max_instruction_length", maxInstructionLength}};
+}
+
+ModelConfig ModelConfig::fromJson(const nlohmann::json& j) {
+  if (!j.is_object()) throw InvalidArgument("model config: expected a JSON object");
+  ModelConfig c;
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string& k = it.key();
+    const auto& v = it.value();
+    auto integer = [&](int& dst, int lo) {
+      if (!v.is_number_integer() || v.get<int>() < lo) {
+        throw InvalidArgument("model config key '" + k + "': expected an integer >= " + std::to_string(lo) +
+                              ", got " + v.dump());
+      }
+      dst = v.get<int>();
+    };
+    auto prob = [&](double& dst) {
+      if (!v.is_number() || v.get<double>() < 0 || v.get<double>() >= 1) {
+        throw InvalidArgument("model config key '" + k + "': expected a number in [0, 1), got " + v.dump());
+      }
+      dst = v.get<double>();
+    };
+    if (k == "vocab_size") integer(c.vocabSize, 0);  // 0: set from the vocabulary file
+    else if (k == "feature_size") integer(c.featureSize, 0);
+    else if (k == "angle_size") integer(c.angleSize, 4);
+    else if (k == "word_embedding") integer(c.wordEmbedding, 1);
+    else if (k == "hidden") integer(c.hidden, 2);
+    else if (k == "action_embedding") integer(c.actionEmbedding, 1);
+    else if (k == "dropout") prob(c.dropout);
+    else if (k == "feature_dropout") prob(c.featureDropout);
+    else if (k == "max_instruction_length") integer(c.maxInstructionLength, 2);
+    else throw InvalidArgument("model config: unknown key '" + k + "'");
+  }
+  if (c.hidden % 2 != 0) throw InvalidArgument("model config key 'hidden': must be even, got " + std::to_string(c.hidden));
+  return c;
+}
+
+SoftDotAttentionImpl::SoftDotAttentionImpl(int queryDim, int contextDim) {
+  linearIn = register_module("linear_in", torch::nn::Linear(torch::nn::LinearOptions(queryDim, contextDim).bias(false)));
+  linearOut = register_module("linear_out",
+                              torch::nn::Linear(torch::nn::LinearOptions(queryDim + contextDim, queryDim).bias(false)));
+}
+
+std::pair<torch::Tensor, torch::Tensor> SoftDotAttentionImpl::attend(const torch::Tensor& h,
+                                                                     const torch::Tensor& context,
+                                                                     const torch::Tensor& mask) {
+  auto target = linearIn(h).unsqueeze(2);                // [B, C, 1]
+  auto logits = torch::bmm(context, target).squeeze(2);  // [B, N]
+  if (mask.defined()) logits = logits.masked_fill(mask, -std::numeric_limits<float>::infinity());
+  auto weights = torch::softmax(logits, 1);
+  auto weighted = torch::bmm(weights.unsqueeze(1), context).squeeze(1);  // [B, C]
+  return {weighted, logits};
+}
+
+std::pair<torch::Tensor, torch::Tensor> SoftDotAttentionImpl::tilde(const torch::Tensor& h,
+                                                                    const torch::Tensor& context,
+                                                                    const torch::Tensor& mask) {
+  auto [weighted, logits] = attend(h, context, mask);
+  return {torch::tanh(linearOut(torch::cat({weighted, h}, 1))), logits};
+}
+
+EnvDropModelImpl::EnvDropModelImpl(const ModelConfig& config) : config_(config) {
+  if (config.vocabSize <= 0) throw InvalidArgument("model config: vocab_size must be set (> 0)");
+  const int F = config.viewFeatureSize();
+  const int H = config.hidden;
+  embedding = register_module(
+      "embedding", torch::nn::Embedding(torch::nn::EmbeddingOptions(config.vocabSize, config.wordEmbedding).padding_idx(0)));
+  encoderLstm = register_module(
+      "encoder_lstm", torch::nn::LSTM(torch::nn::LSTMOptions(config.wordEmbedding, H / 2).batch_first(true).bidirectional(true)));
+  encoderToDecoder = register_module("encoder2decoder", torch::nn::Linear(H, H));
+  actionEmbed = register_module("action_embed",
+                                torch::nn::Sequential(torch::nn::Linear(config.angleSize, config.actionEmbedding), torch::nn::Tanh()));
+  decoderLstm = register_module("decoder_lstm", torch::nn::LSTMCell(config.actionEmbedding + F, H));
+  featureAttention = register_module("feature_attention", SoftDotAttention(H, F));
+  instructionAttention = register_module("instruction_attention", SoftDotAttention(H, H));
+  candidateAttention = register_module("candidate_attention", SoftDotAttention(H, F));
+  critic = register_module("critic", torch::nn::Sequential(torch::nn::Linear(H, H), torch::nn::ReLU(),
+                                                           torch::nn::Dropout(config.dropout), torch::nn::Linear(H, 1)));
+  drop = register_module("drop", torch::nn::Dropout(config.dropout));
+  featureDrop = register_module("feature_drop", torch::nn::Dropout(config.featureDropout));
+}
+
+EncodedInstructions EnvDropModelImpl::encode(const torch::Tensor& tokens, const torch::Tensor& lengths) {
+  const int64_t maxLen = lengths.max().item<int64_t>();
+  auto t = tokens.narrow(1, 0, maxLen);
+  auto emb = drop(embedding(t));
+  auto packed = torch::nn::utils::rnn::pack_padded_sequence(emb, lengths, /*batch_first=*/true,
+                                                           /*enforce_sorted=*/false);
+  auto [out, hc] = encoderLstm->forward_with_packed_input(packed);
+  auto [ctx, _] = torch::nn::utils::rnn::pad_packed_sequence(out, /*batch_first=*/true, 0.0, maxLen);
+  auto hn = std::get<0>(hc);  // [2, B, H/2]
+  auto cn = std::get<1>(hc);
+  EncodedInstructions e;
+  e.h = torch::tanh(encoderToDecoder(torch::cat({hn[0], hn[1]}, 1)));
+  e.c = torch::cat({cn[0], cn[1]}, 1);
+  e.context = drop(ctx);
+  e.mask = torch::arange(maxLen).unsqueeze(0) >= lengths.unsqueeze(1);
+  return e;
+}
+
+namespace {
+// Feature dropout on the image part only (the trailing angle part is kept).
+torch::Tensor dropImage(torch::nn::Dropout& d, const torch::Tensor& x, int angleSize) {
+  const int64_t image = x.size(-1) - angleSize;
+  if (image <= 0 || !d->is_training()) return x;
+  return torch::cat({d(x.narrow(-1, 0, image)), x.narrow(-1, image, angleSize)}, -1);
+}
+}  // namespace
+
+std::pair<DecoderState, torch::Tensor> EnvDropModelImpl::step(const torch::Tensor& action, torch::Tensor views,
+                                                             torch::Tensor candidates,
+                                                             const torch::Tensor& candidateMask,
+                                                             const DecoderState& state,
+                                                             const EncodedInstructions& enc) {
+  auto a = drop(actionEmbed->forward(action));
+  views = dropImage(featureDrop, views, config_.angleSize);
+  auto prev = drop(state.hTilde);
+  auto [attended, unused] = featureAttention->attend(prev, views);
+  auto hc = decoderLstm(torch::cat({a, attended}, 1), std::make_tuple(state.hTilde, state.c));
+  DecoderState next;
+  next.h = std::get<0>(hc);
+  next.c = std::get<1>(hc);
+  auto [hTilde, w] = instructionAttention->tilde(drop(next.h), enc.context, enc.mask);
+  next.hTilde = hTilde;
+  candidates = dropImage(featureDrop, candidates, config_.angleSize);
+  auto [u, logits] = candidateAttention->attend(drop(hTilde), candidates, candidateMask);
+  return {next, logits};
+}
+
+torch::Tensor EnvDropModelImpl::value(const DecoderState& state) { return critic->forward(state.h).squeeze(1); }
+
+int64_t parameterCount(torch::nn::Module& m) {
+  int64_t n = 0;
+  for (const auto& p : m.parameters()) n += p.numel();
+  return n;
+}
+
+}  // namespace justask::agent

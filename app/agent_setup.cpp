@@ -1,0 +1,71 @@
+#include "agent_setup.h"
+
+#include "justask/core/error.h"
+
+namespace justask::app {
+
+void addWorldOptions(CLI::App* cmd, WorldOptions& o) {
+  cmd->add_option("--graphs", o.graphs, "Connectivity folder (with scans.txt)")->required();
+  cmd->add_option("--vocab", o.vocab, "Vocabulary (train_vocab.txt)")->required();
+  cmd->add_option("--features", o.features, "Feature store (.tsv / .h5); without it the agent is blind");
+}
+
+World loadWorld(const WorldOptions& o) {
+  World w;
+  w.world.graphs = std::make_shared<const navgraph::NavGraphSet>(navgraph::NavGraphSet::load(o.graphs));
+  w.world.candidates = std::make_shared<const navgraph::CandidateIndex>(w.world.graphs);
+  w.vocab = navgraph::Vocab::load(o.vocab);
+  if (!o.features.empty()) {
+    w.store = std::make_shared<features::FeatureStore>(features::loadFeatureStore(o.features));
+    if (w.store->empty()) throw InvalidArgument("feature store " + o.features + " is empty");
+    w.world.features = agent::ViewFeatureTable(*w.store, *w.world.graphs);
+  }
+  return w;
+}
+
+void checkAgentMatches(const agent::LoadedAgent& a, const World& w, const std::string& file) {
+  const auto& c = a.model->config();
+  if (c.vocabSize != w.vocab.size()) {
+    throw InvalidArgument(file + ": the agent has a vocabulary of " + std::to_string(c.vocabSize) +
+                          " words but --vocab has " + std::to_string(w.vocab.size()));
+  }
+  if (c.featureSize != w.world.features.dim()) {
+    throw InvalidArgument(file + ": the agent expects image features of size " + std::to_string(c.featureSize) +
+                          (c.featureSize == 0 ? " (blind)" : "") + " but --features gives " +
+                          std::to_string(w.world.features.dim()));
+  }
+}
+
+void addTrainOverrides(CLI::App* cmd, TrainOverrides& o) {
+  cmd->add_option("--policy", o.policy, "base or asa");
+  cmd->add_option("--iterations", o.iterations, "Training iterations");
+  cmd->add_option("--batch", o.batchSize, "Batch size");
+  cmd->add_option("--eval-every", o.evalEvery, "Iterations between validations and checkpoints");
+  cmd->add_option("--eval-episodes", o.evalEpisodes, "Validation episodes (0 = all)");
+  cmd->add_option("--threads", o.threads, "Torch threads (0 = all cores)");
+  cmd->add_option("--hidden", o.hidden, "Decoder hidden size (EnvDrop: 512)");
+  cmd->add_option("--ask-reward", o.askReward, "ASA: the cost r_ask of one question");
+  cmd->add_option("--max-minutes", o.maxMinutes, "Stop after this wall time (checkpointed)");
+  cmd->add_option("--ml-weight", o.mlWeight, "Imitation weight (EnvDrop: 0.2)");
+  cmd->add_option("--noise", o.noise, "Oracle answer noise C while training");
+  cmd->add_option("--seed", o.seed, "Seed");
+}
+
+train::TrainConfig applyOverrides(train::TrainConfig c, const TrainOverrides& o) {
+  nlohmann::json j = nlohmann::json::object();
+  if (!o.policy.empty()) j["policy"] = o.policy;
+  if (o.iterations >= 0) j["iterations"] = o.iterations;
+  if (o.batchSize >= 0) j["batch_size"] = o.batchSize;
+  if (o.evalEvery >= 0) j["eval_every"] = o.evalEvery;
+  if (o.evalEpisodes >= 0) j["eval_episodes"] = o.evalEpisodes;
+  if (o.threads >= 0) j["threads"] = o.threads;
+  if (o.hidden >= 0) j["model"] = {{"hidden", o.hidden}};
+  if (o.askReward > -1e299) j["ask_reward"] = o.askReward;
+  if (o.maxMinutes >= 0) j["max_minutes"] = o.maxMinutes;
+  if (o.mlWeight >= 0) j["ml_weight"] = o.mlWeight;
+  if (o.noise >= 0) j["noise"] = o.noise;
+  if (o.seed >= 0) j["seed"] = o.seed;
+  return train::TrainConfig::fromJson(j, c);
+}
+
+}  // namespace justask::app

@@ -1,0 +1,43 @@
+#pragma once
+// Shared set-up of the agent commands: graphs, candidates, vocabulary and features.
+
+#include <CLI/CLI.hpp>
+
+#include <memory>
+#include <string>
+
+#include "justask/agent/model_io.h"
+#include "justask/features/feature_store.h"
+#include "justask/navgraph/tokenizer.h"
+#include "justask/train/trainer.h"
+
+namespace justask::app {
+
+struct WorldOptions {
+  std::string graphs;    ///< connectivity folder
+  std::string vocab;     ///< train_vocab.txt
+  std::string features;  ///< feature store; empty = blind
+};
+
+struct World {
+  train::AgentWorld world;
+  navgraph::Vocab vocab{{"<PAD>", "<UNK>", "<EOS>", "<BOS>"}};
+  std::shared_ptr<features::FeatureStore> store;  ///< keeps the features alive
+};
+
+void addWorldOptions(CLI::App* cmd, WorldOptions& o);
+World loadWorld(const WorldOptions& o);
+/// Refuses an agent whose vocabulary size or feature size differs from the world's.
+void checkAgentMatches(const agent::LoadedAgent& a, const World& w, const std::string& file);
+
+/// Training flags that override the JSON config when given.
+struct TrainOverrides {
+  std::string policy;
+  int iterations = -1, batchSize = -1, evalEvery = -1, evalEpisodes = -1, threads = -1, hidden = -1;
+  double askReward = -1e300, maxMinutes = -1, mlWeight = -1, noise = -1;
+  long long seed = -1;
+};
+void addTrainOverrides(CLI::App* cmd, TrainOverrides& o);
+train::TrainConfig applyOverrides(train::TrainConfig c, const TrainOverrides& o);
+
+}  // namespace justask::app

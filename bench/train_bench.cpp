@@ -1,0 +1,134 @@
+#include "justask/bench/train_bench.h"
+
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "justask/agent/nav_env.h"
+#include "justask/core/error.h"
+#include "justask/features/feature_store.h"
+#include "justask/navgraph/r2r_tasks.h"
+#include "justask/navgraph/tokenizer.h"
+#include "justask/train/train_bench.h"
+
+namespace justask::bench {
+
+namespace {
+
+// A /proc/self/status field in MiB (VmRSS, VmHWM).
+double procStatusMiB(const std::string& field) {
+  std::ifstream in("/proc/self/status");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(field + ":", 0) == 0) return std::atof(line.c_str() + field.size() + 1) / 1024.0;
+  }
+  return 0;
+}
+
+}  // namespace
+
+std::string formatRow(const TrainBenchRow& r) {
+  std::ostringstream s;
+  s << "TRAINBENCH " << r.dim << " " << r.secondsPerIteration << " " << r.decoderSteps << " " << r.peakMiB << " "
+    << r.featureMiB << " " << r.trainingMiB;
+  return s.str();
+}
+
+TrainBenchRow parseRow(const std::string& line) {
+  std::istringstream s(line);
+  std::string tag;
+  TrainBenchRow r;
+  s >> tag >> r.dim >> r.secondsPerIteration >> r.decoderSteps >> r.peakMiB >> r.featureMiB >> r.trainingMiB;
+  if (tag != "TRAINBENCH" || !s) throw FormatError("bench train child", "output", "unexpected line '" + line + "'");
+  return r;
+}
+
+TrainBenchRow runTrainBenchOne(const TrainBenchOptions& o, int dim) {
+  const auto all = navgraph::TaskSet::load(o.tasks);
+  // The episodes of the first `scans` scans.
+  std::set<std::string> scans;
+  navgraph::TaskSet tasks;
+  for (const auto& t : all.tasks()) {
+    if (!scans.count(t.scan) && int(scans.size()) >= o.scans) continue;
+    scans.insert(t.scan);
+    tasks.add(t);
+  }
+  auto graphs = std::make_shared<const navgraph::NavGraphSet>(
+      navgraph::NavGraphSet::load(o.graphs, {scans.begin(), scans.end()}));
+  const auto vocab = navgraph::Vocab::load(o.vocab);
+  auto store = std::make_shared<features::FeatureStore>();
+  if (dim > 0) {
+    std::mt19937 rng(uint32_t(o.seed));
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    for (int s = 0; s < graphs->size(); ++s) {
+      const auto& g = graphs->at(s);
+      for (int v = 0; v < g.size(); ++v) {
+        features::ViewpointFeatures f;
+        f.scan = g.scan();
+        f.viewpoint = g.viewpoint(v).id;
+        f.data.resize(size_t(36) * size_t(dim));
+        for (auto& x : f.data) x = u(rng);
+        store->put(std::move(f));
+      }
+    }
+  }
+  train::TrainData data;
+  data.world.graphs = graphs;
+  data.world.candidates = std::make_shared<const navgraph::CandidateIndex>(graphs);
+  if (dim > 0) data.world.features = agent::ViewFeatureTable(*store, *graphs);
+  data.trainTasks = &tasks;
+  data.train = agent::prepareEpisodes(tasks, *graphs, vocab);
+  train::TrainConfig c;
+  c.model.vocabSize = vocab.size();
+  c.model.featureSize = dim;
+  c.batchSize = o.batch;
+  c.threads = o.threads;
+  c.seed = o.seed;
+  TrainBenchRow r;
+  r.dim = dim;
+  r.featureMiB = double(store->size()) * 36.0 * dim * 4.0 / (1024.0 * 1024.0);
+  const double before = procStatusMiB("VmRSS");
+  const auto t = train::timeTrainingIterations(c, data, o.warmup, o.iterations);
+  r.secondsPerIteration = t.secondsPerIteration;
+  r.decoderSteps = t.meanDecoderSteps;
+  r.peakMiB = procStatusMiB("VmHWM");
+  r.trainingMiB = r.peakMiB - before;
+  return r;
+}
+
+BenchReport runTrainBench(const TrainBenchOptions& o) {
+  BenchReport report("train");
+  report.setting("tasks", o.tasks);
+  report.setting("batch", std::to_string(o.batch));
+  report.setting("threads", std::to_string(o.threads));
+  report.setting("scans", std::to_string(o.scans));
+  report.setting("iterations timed", std::to_string(o.iterations) + " (after " + std::to_string(o.warmup) + " warm-up)");
+  report.setting("model", "EnvDrop sizes: embedding 256, BiLSTM 2x256, decoder 512, action 64, dropout 0.5/0.3");
+  for (int dim : o.dims) {
+    std::ostringstream cmd;
+    cmd << "'" << o.self << "' bench train --only " << dim << " --graphs '" << o.graphs << "' --vocab '" << o.vocab
+        << "' --tasks '" << o.tasks << "' --scans " << o.scans << " --batch " << o.batch << " --warmup " << o.warmup
+        << " --iterations " << o.iterations << " --threads " << o.threads << " --seed " << o.seed;
+    std::unique_ptr<FILE, int (*)(FILE*)> p(popen(cmd.str().c_str(), "r"), pclose);
+    if (!p) throw IoError("bench train: cannot run " + cmd.str());
+    std::string out;
+    char buf[4096];
+    while (fgets(buf, sizeof buf, p.get())) out += buf;
+    const int rc = pclose(p.release());
+    if (rc != 0) throw IoError("bench train: child for dim " + std::to_string(dim) + " failed: " + out);
+    const auto pos = out.find("TRAINBENCH");
+    if (pos == std::string::npos) throw FormatError("bench train child", "output", out);
+    const TrainBenchRow r = parseRow(out.substr(pos, out.find('\n', pos) - pos));
+    const std::string name = dim == 0 ? "blind" : std::to_string(dim) + "-d";
+    report.add(name + " s/iteration", r.secondsPerIteration, "s",
+               "decoder steps per episode " + std::to_string(r.decoderSteps).substr(0, 4));
+    report.add(name + " iterations/s", r.secondsPerIteration > 0 ? 1.0 / r.secondsPerIteration : 0, "it/s");
+    report.add(name + " peak memory", r.peakMiB, "MiB",
+               "feature store " + std::to_string(int(r.featureMiB)) + " MiB; training " + std::to_string(int(r.trainingMiB)) + " MiB");
+  }
+  return report;
+}
+
+}  // namespace justask::bench

@@ -1,0 +1,279 @@
+// Agents on real R2R data with tiny configs: imitation overfits a handful of episodes, MC asks
+// more as epsilon grows, the noisy oracle, ASA's ask cost, resume == uninterrupted training.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "justask/agent/model_io.h"
+#include "justask/agent/nav_env.h"
+#include "justask/core/error.h"
+#include "justask/core/file_util.h"
+#include "justask/train/evaluate.h"
+#include "justask/train/experiments.h"
+#include "justask/train/report.h"
+#include "justask/train/trainer.h"
+#include "test_util.h"
+
+namespace {
+
+using namespace justask;
+using namespace justask::train;
+using justask::testing::freshDir;
+using justask::testing::messageOf;
+
+// The first `paths` tasks of val_seen with their scans.
+struct Fixture {
+  std::shared_ptr<const navgraph::NavGraphSet> graphs;
+  navgraph::TaskSet tasks;
+  navgraph::Vocab vocab{{"<PAD>", "<UNK>", "<EOS>", "<BOS>"}};
+  AgentWorld world;
+  std::vector<agent::EnvEpisode> episodes;
+
+  explicit Fixture(size_t paths) {
+    const auto all = navgraph::TaskSet::load(justask::testing::r2rDir() + "/R2R_val_seen.json");
+    std::set<std::string> scans;
+    for (size_t i = 0; i < paths; ++i) {
+      tasks.add(all.tasks()[i]);
+      scans.insert(all.tasks()[i].scan);
+    }
+    graphs = std::make_shared<const navgraph::NavGraphSet>(
+        navgraph::NavGraphSet::load(justask::testing::connectivityDir(), {scans.begin(), scans.end()}));
+    world.graphs = graphs;
+    world.candidates = std::make_shared<const navgraph::CandidateIndex>(graphs);
+    vocab = navgraph::Vocab::load(justask::testing::r2rDir() + "/train_vocab.txt");
+    episodes = agent::prepareEpisodes(tasks, *graphs, vocab);
+  }
+
+  TrainConfig tinyConfig() const {
+    TrainConfig c;
+    c.model.vocabSize = vocab.size();
+    c.model.featureSize = 0;
+    c.model.wordEmbedding = 32;
+    c.model.hidden = 64;
+    c.model.actionEmbedding = 16;
+    c.model.dropout = 0;
+    c.model.featureDropout = 0;
+    c.batchSize = int(episodes.size());
+    c.learningRate = 3e-3;
+    c.threads = 1;
+    c.evalEvery = 1000000;
+    return c;
+  }
+
+  TrainData data() const {
+    TrainData d;
+    d.world = world;
+    d.trainTasks = &tasks;
+    d.valTasks = &tasks;
+    d.train = episodes;
+    d.val = episodes;
+    return d;
+  }
+
+  EvalResult eval(const std::string& agentFile, EvalOptions o = {}) const {
+    auto a = agent::loadAgent(agentFile);
+    return evaluateAgent(a.model, world, episodes, tasks, o);
+  }
+};
+
+TEST(AgentTraining, ImitationOverfitsAHandfulOfEpisodes) {
+  JUSTASK_REQUIRE_SHARED_DATA();
+  Fixture f(4);
+  TrainConfig c = f.tinyConfig();
+  c.mlWeight = 1.0;
+  c.reinforce = false;
+  c.iterations = 150;
+  c.evalEvery = 50;
+  const std::string out = freshDir("agent_overfit");
+  const auto s = trainAgent(c, f.data(), out, false, "", false);
+  EXPECT_EQ(s.iterations, 150);
+  const auto r = f.eval(out + "/last.pt");
+  EXPECT_EQ(r.summary.episodes, f.episodes.size());
+  EXPECT_DOUBLE_EQ(r.summary.successRate, 1.0);
+  EXPECT_DOUBLE_EQ(r.summary.questions, 0.0);
+  EXPECT_TRUE(std::filesystem::exists(out + "/best.pt"));
+  EXPECT_TRUE(std::filesystem::exists(out + "/log.csv"));
+}
+
+TEST(AgentTraining, ModelConfusionAsksMoreAsEpsilonGrows) {
+  JUSTASK_REQUIRE_SHARED_DATA();
+  Fixture f(8);
+  TrainConfig c = f.tinyConfig();
+  c.iterations = 20;
+  const std::string out = freshDir("agent_mc");
+  trainAgent(c, f.data(), out, false, "", false);
+  double last = -1;
+  std::vector<double> qs;
+  for (double eps : {0.0, 0.1, 0.3, 0.5, 0.9, 1.01}) {
+    EvalOptions o;
+    o.policy = Policy::MC;
+    o.epsilon = eps;
+    const auto r = f.eval(out + "/last.pt", o);
+    qs.push_back(r.summary.questions);
+    EXPECT_GE(r.summary.questions, last) << "epsilon " << eps;
+    last = r.summary.questions;
+    // Every question is an ask event recorded at a trajectory entry where the agent stood.
+    for (const auto& t : r.trajectories) {
+      for (const auto& a : t.asks) EXPECT_EQ(t.path[size_t(a.step)].viewpoint, a.viewpoint);
+    }
+  }
+  EXPECT_EQ(qs.front(), 0.0);
+  EXPECT_GT(qs.back(), qs.front());
+  // Asking at every step with a perfect oracle walks the shortest path.
+  EvalOptions always;
+  always.policy = Policy::MC;
+  always.epsilon = 1.01;
+  always.maxQuestions = 100;
+  EXPECT_DOUBLE_EQ(f.eval(out + "/last.pt", always).summary.successRate, 1.0);
+}
+
+TEST(AgentTraining, OracleWithFullNoiseNeverGivesTheShortestPathAction) {
+  JUSTASK_REQUIRE_SHARED_DATA();
+  Fixture f(6);
+  const agent::Oracle exact(0.0), noisy(1.0), half(0.5);
+  std::mt19937_64 rng(7);
+  int checked = 0, halfDiffers = 0;
+  for (const auto& e : f.episodes) {
+    const auto& g = f.graphs->at(e.scan);
+    for (int vp : e.path) {
+      for (int h = 0; h < 12; h += 5) {
+        const auto& cl = f.world.candidates->get(e.scan, vp, h);
+        const int sh = agent::Oracle::shortestAction(g, vp, e.goal(), cl);
+        ASSERT_GE(sh, 0);
+        EXPECT_EQ(exact.answer(g, vp, e.goal(), cl, rng), sh);
+        for (int k = 0; k < 20; ++k) {
+          const int a = noisy.answer(g, vp, e.goal(), cl, rng);
+          EXPECT_NE(a, sh);
+          EXPECT_GE(a, 0);
+          EXPECT_LE(a, int(cl.size()));
+          halfDiffers += half.answer(g, vp, e.goal(), cl, rng) != sh;
+          ++checked;
+        }
+      }
+    }
+  }
+  EXPECT_GT(checked, 100);
+  EXPECT_NEAR(double(halfDiffers) / checked, 0.5, 0.08);
+  EXPECT_NE(messageOf<InvalidArgument>([] { agent::Oracle bad(1.5); }), "no error");
+}
+
+TEST(AgentTraining, AskAgentWithALargeAskCostAsksLess) {
+  JUSTASK_REQUIRE_SHARED_DATA();
+  Fixture f(8);
+  auto questions = [&](double rAsk, const std::string& name) {
+    TrainConfig c = f.tinyConfig();
+    c.policy = Policy::ASA;
+    c.askReward = rAsk;
+    c.iterations = 60;
+    c.mlWeight = 0.2;
+    const std::string out = freshDir(name);
+    trainAgent(c, f.data(), out, false, "", false);
+    EvalOptions o;
+    o.policy = Policy::ASA;
+    return f.eval(out + "/last.pt", o).summary.questions;
+  };
+  const double cheap = questions(0.0, "agent_asa_cheap");
+  const double costly = questions(3.0, "agent_asa_costly");
+  EXPECT_LT(costly, cheap) << "questions per episode: r_ask 0 -> " << cheap << ", r_ask 3 -> " << costly;
+}
+
+TEST(AgentTraining, ResumeAfterAStopEqualsAnUninterruptedRun) {
+  JUSTASK_REQUIRE_SHARED_DATA();
+  Fixture f(4);
+  TrainConfig c = f.tinyConfig();
+  c.model.dropout = 0.3;  // RNG state matters
+  c.batchSize = 5;        // batches straddle epochs
+  c.iterations = 8;
+  c.evalEvery = 4;
+  const std::string full = freshDir("agent_full");
+  trainAgent(c, f.data(), full, false, "", false);
+  const std::string part = freshDir("agent_part");
+  TrainConfig first = c;
+  first.iterations = 4;
+  trainAgent(first, f.data(), part, false, "", false);
+  // A kill leaves a torn log line after the checkpoint; resume drops it.
+  { std::ofstream(part + "/log.jsonl", std::ios::app) << "{\"iteration\": 5, \"ml_lo"; }
+  trainAgent(c, f.data(), part, true, "", false);
+  auto a = agent::loadAgent(full + "/last.pt");
+  auto b = agent::loadAgent(part + "/last.pt");
+  auto pa = a.model->named_parameters();
+  auto pb = b.model->named_parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (const auto& p : pa) {
+    EXPECT_LE((p.value() - pb[p.key()]).abs().max().item<double>(), 1e-6) << p.key();
+  }
+  EXPECT_EQ(justask::readFile(full + "/log.csv").size() > 0, true);
+  // Same log lines except the wall-clock seconds: compare the iteration and loss columns.
+  auto lines = [](const std::string& path) {
+    std::ifstream in(path);
+    std::vector<std::string> out;
+    for (std::string l; std::getline(in, l);) out.push_back(l.substr(0, l.find(",", l.find(",") + 1)));
+    return out;
+  };
+  EXPECT_EQ(lines(full + "/log.csv"), lines(part + "/log.csv"));
+}
+
+TEST(AgentTraining, ExperimentsWriteRowsAndTheReportPlotsThem) {
+  JUSTASK_REQUIRE_SHARED_DATA();
+  Fixture f(4);
+  TrainConfig c = f.tinyConfig();
+  c.iterations = 5;
+  const std::string dir = freshDir("agent_experiments");
+  trainAgent(c, f.data(), dir + "/base", false, "", false);
+  TrainConfig a = c;
+  a.policy = Policy::ASA;
+  trainAgent(a, f.data(), dir + "/asa", false, dir + "/base/last.pt", false);
+  auto base = agent::loadAgent(dir + "/base/last.pt");
+  auto asa = agent::loadAgent(dir + "/asa/last.pt");
+  EXPECT_EQ(asa.meta["policy"], "asa");
+  const auto mc = mcSweep(base.model, f.world, f.episodes, f.tasks, {0.1, 0.5});
+  ASSERT_EQ(mc["rows"].size(), 3u);
+  EXPECT_EQ(mc["rows"][0]["policy"], "base");
+  EXPECT_DOUBLE_EQ(mc["rows"][2]["epsilon"].get<double>(), 0.5);
+  EXPECT_GE(mc["rows"][2]["questions"].get<double>(), mc["rows"][1]["questions"].get<double>());
+  std::vector<std::pair<double, agent::EnvDropModel>> agents{{0.1, asa.model}};
+  const auto as = asaSweep(agents, f.world, f.episodes, f.tasks);
+  ASSERT_EQ(as["rows"].size(), 1u);
+  const auto noise = noiseSweep(base.model, 0.5, asa.model, 0.1, f.world, f.episodes, f.tasks, {0.0, 0.4});
+  ASSERT_EQ(noise["rows"].size(), 4u);
+  justask::writeFileAtomic(dir + "/mc.json", mc.dump());
+  justask::writeFileAtomic(dir + "/asa.json", as.dump());
+  justask::writeFileAtomic(dir + "/noise.json", noise.dump());
+  const std::string html = renderReport(dir, "test report");
+  EXPECT_NE(html.find("Figure 4"), std::string::npos);
+  EXPECT_NE(html.find("<svg"), std::string::npos);
+  EXPECT_NE(html.find("mc_sweep"), std::string::npos);
+  EXPECT_NE(html.find("noise_sweep"), std::string::npos);
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  EXPECT_EQ(html.find("http://") == std::string::npos || html.find("xmlns=\"http://www.w3.org/2000/svg\"") != std::string::npos, true);
+  EXPECT_NE(messageOf<InvalidArgument>([&] { renderReport(freshDir("agent_empty_report")); }).find("nothing to report"),
+            std::string::npos);
+  EXPECT_NE(messageOf<InvalidArgument>([] { parseNumberList("0.1,x", "--epsilons"); }).find("--epsilons"), std::string::npos);
+}
+
+TEST(AgentTraining, ConfigErrorsNameTheKey) {
+  EXPECT_NE(messageOf<InvalidArgument>([] { TrainConfig::fromJson({{"iterashuns", 3}}); }).find("iterashuns"),
+            std::string::npos);
+  EXPECT_NE(messageOf<InvalidArgument>([] { TrainConfig::fromJson({{"gamma", 3}}); }).find("gamma"), std::string::npos);
+  EXPECT_NE(messageOf<InvalidArgument>([] { TrainConfig::fromJson({{"model", {{"hidden", -3}}}}); }).find("hidden"),
+            std::string::npos);
+  EXPECT_NE(messageOf<InvalidArgument>([] { TrainConfig::fromJson({{"policy", "mc"}}); }).find("test-time"),
+            std::string::npos);
+  const auto c = TrainConfig::fromJson({{"ask_reward", 0.3}, {"policy", "asa"}});
+  EXPECT_DOUBLE_EQ(c.askReward, 0.3);
+  EXPECT_EQ(c.policy, Policy::ASA);
+  EXPECT_EQ(TrainConfig::fromJson(c.toJson()).toJson(), c.toJson());
+}
+
+TEST(AgentTraining, AgentFileErrorsNameTheFile) {
+  const std::string dir = freshDir("agent_badfile");
+  const std::string bad = dir + "/bad.pt";
+  justask::writeFileAtomic(bad, "not an archive");
+  EXPECT_NE(messageOf<FormatError>([&] { agent::loadAgent(bad); }).find(bad), std::string::npos);
+  EXPECT_NE(messageOf<IoError>([&] { agent::loadAgent(dir + "/missing.pt"); }).find("missing.pt"), std::string::npos);
+}
+
+}  // namespace

@@ -1,0 +1,33 @@
+#pragma once
+// Evaluation of an agent under a policy (base, MC, ASA) with the simulated oracle: greedy
+// decoding, every metric of docs/CONVENTIONS.md, R2R trajectory files with the ask events.
+
+#include <vector>
+
+#include "justask/navgraph/metrics.h"
+#include "justask/train/rollout.h"
+
+namespace justask::train {
+
+struct EvalOptions {
+  Policy policy = Policy::Base;
+  double epsilon = 0.5;   ///< MC
+  double noise = 0.0;     ///< oracle answer noise C
+  int maxQuestions = 10;
+  int maxActions = 35;
+  int batchSize = 64;
+  uint64_t seed = 1;      ///< oracle noise draws
+};
+
+struct EvalResult {
+  std::vector<navgraph::Trajectory> trajectories;
+  std::vector<navgraph::EpisodeScore> scores;
+  navgraph::MetricSummary summary;
+};
+
+/// Runs `model` (put in eval mode) greedily on `episodes` and scores them against `tasks`.
+EvalResult evaluateAgent(agent::EnvDropModel& model, const AgentWorld& world,
+                         const std::vector<agent::EnvEpisode>& episodes, const navgraph::TaskSet& tasks,
+                         const EvalOptions& options);
+
+}  // namespace justask::train

@@ -1,0 +1,34 @@
+#pragma once
+// The Just Ask experiments (the paper's Tables 1 and 3, Figure 4), each producing a results
+// JSON: {"experiment", "split", "agents", "rows": [{policy, epsilon, ask_reward, noise, sr,
+// spl, ne, osr, tl, ndtw, questions, move_steps, ask_percentage, episodes}, ...]}.
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+#include "justask/train/evaluate.h"
+
+namespace justask::train {
+
+/// One row of a results table: the options it ran with and its metrics.
+nlohmann::json resultRow(const EvalOptions& options, double askReward, const navgraph::MetricSummary& s);
+
+/// The base agent, then MC at every epsilon (noise 0).
+nlohmann::json mcSweep(agent::EnvDropModel& base, const AgentWorld& world, const std::vector<agent::EnvEpisode>& eps,
+                       const navgraph::TaskSet& tasks, const std::vector<double>& epsilons, uint64_t seed = 1);
+
+/// An ASA agent evaluated (noise 0) for each (r_ask, agent) pair.
+nlohmann::json asaSweep(std::vector<std::pair<double, agent::EnvDropModel>>& agents, const AgentWorld& world,
+                        const std::vector<agent::EnvEpisode>& eps, const navgraph::TaskSet& tasks, uint64_t seed = 1);
+
+/// MC (at `epsilon`, with the base agent) and ASA under oracle noise C for every value.
+nlohmann::json noiseSweep(agent::EnvDropModel& base, double epsilon, agent::EnvDropModel& asa, double askReward,
+                          const AgentWorld& world, const std::vector<agent::EnvEpisode>& eps,
+                          const navgraph::TaskSet& tasks, const std::vector<double>& noises, uint64_t seed = 1);
+
+/// Parses "0.1,0.2,0.3" (InvalidArgument naming `what` on a bad list).
+std::vector<double> parseNumberList(const std::string& text, const std::string& what);
+
+}  // namespace justask::train

@@ -1,0 +1,73 @@
+#pragma once
+// One batched rollout of an agent through the navigation graph: teacher forcing (imitation),
+// sampling (A2C) or greedy decoding (evaluation), with the Just Ask policies on top: the
+// base agent, Model Confusion (MC) and the Action Space Augmentation (ASA) agent.
+
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "justask/agent/model.h"
+#include "justask/agent/nav_env.h"
+#include "justask/navgraph/candidates.h"
+#include "justask/navgraph/trajectory.h"
+
+namespace justask::train {
+
+enum class Feedback { Teacher, Sample, Argmax };
+
+/// How the agent acts (docs/CONVENTIONS.md, "Just Ask specifics").
+enum class Policy {
+  Base,  ///< the base agent: never asks
+  MC,    ///< asks when p_sorted[0] - p_sorted[1] < epsilon; the oracle's answer is executed
+  ASA,   ///< one extra `ask` action (all-ones candidate feature); the next move is the answer
+};
+
+Policy parsePolicy(const std::string& name);  ///< "base", "mc", "asa"; InvalidArgument otherwise
+std::string policyName(Policy p);
+
+/// The world an agent acts in: graphs, candidate views, image features.
+struct AgentWorld {
+  std::shared_ptr<const navgraph::NavGraphSet> graphs;
+  std::shared_ptr<const navgraph::CandidateIndex> candidates;
+  agent::ViewFeatureTable features;  ///< blind when empty
+};
+
+struct RolloutOptions {
+  Feedback feedback = Feedback::Argmax;
+  Policy policy = Policy::Base;
+  double epsilon = 0.5;    ///< MC threshold
+  double noise = 0.0;      ///< oracle answer noise C
+  int maxActions = 35;     ///< moves + STOP (questions do not count)
+  int maxQuestions = 10;   ///< per episode (ASA and MC)
+  double askReward = 0.1;  ///< r_ask: the cost of one question (ASA training)
+  bool shaping = false;    ///< DIS + DEV in the critic target (ASA training)
+  double gamma = 0.9;
+  double entropyWeight = 0.01;
+  double successDistance = 3.0;
+  bool computeLoss = false;  ///< build the loss (Teacher: cross entropy; Sample: A2C)
+};
+
+struct RolloutResult {
+  torch::Tensor loss;  ///< defined with computeLoss: summed CE / batch (Teacher) or the A2C loss (Sample)
+  double policyLoss = 0, criticLoss = 0, entropy = 0, meanReward = 0, mlLoss = 0;
+  int questions = 0;   ///< over the batch
+  std::vector<navgraph::Trajectory> trajectories;
+};
+
+/// Encodes the instructions of `batch`.
+agent::EncodedInstructions encodeBatch(agent::EnvDropModel& model, const std::vector<const agent::EnvEpisode*>& batch);
+
+/// Runs `model` on `batch` from its encoded instructions `enc` (so that the teacher and the
+/// sampled rollout of one iteration share one encoding). Finished episodes leave the batch
+/// (the decoder runs on the active ones only). The model's mode is the caller's business.
+RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
+                      const std::vector<const agent::EnvEpisode*>& batch, const agent::EncodedInstructions& enc,
+                      const RolloutOptions& options, std::mt19937_64& rng);
+/// The same, encoding the batch first.
+RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
+                      const std::vector<const agent::EnvEpisode*>& batch, const RolloutOptions& options,
+                      std::mt19937_64& rng);
+
+}  // namespace justask::train

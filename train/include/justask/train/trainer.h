@@ -1,0 +1,74 @@
+#pragma once
+// Training of the base and ASA agents as EnvDrop: each iteration is a teacher-forcing
+// rollout (imitation, weight mlWeight) plus a sampled rollout with A2C; ASA adds the ask
+// cost and the DIS/DEV shaping (docs/CONVENTIONS.md). Checkpoints hold model, optimizer,
+// iteration, config and RNG states; `resume` continues a killed run with the same results.
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+#include "justask/agent/model.h"
+#include "justask/navgraph/r2r_tasks.h"
+#include "justask/train/evaluate.h"
+#include "justask/train/rollout.h"
+
+namespace justask::train {
+
+struct TrainConfig {
+  agent::ModelConfig model;
+  Policy policy = Policy::Base;  ///< base or asa
+  int iterations = 20000;
+  int batchSize = 64;
+  double learningRate = 1e-4;    ///< RMSprop
+  double mlWeight = 0.2;         ///< imitation weight; 0 = no teacher rollout
+  bool reinforce = true;         ///< the sampled A2C rollout
+  double gamma = 0.9;
+  double entropyWeight = 0.01;
+  double gradClip = 40;
+  int maxActions = 35;
+  double askReward = 0.1;        ///< ASA: r_ask
+  bool shaping = true;           ///< ASA: DIS + DEV in the critic target
+  int maxQuestions = 10;
+  double noise = 0.0;            ///< oracle noise while training
+  int evalEvery = 500;           ///< iterations between validations (and checkpoints)
+  int evalEpisodes = 0;          ///< validation episodes (0 = all)
+  uint64_t seed = 1;
+  int threads = 0;               ///< torch threads (0 = all cores)
+  double maxMinutes = 0;         ///< stop (with a checkpoint) after this wall time; 0 = no limit
+
+  nlohmann::json toJson() const;
+  /// Reads the keys of `j` over `base`; unknown keys and bad values throw InvalidArgument
+  /// naming the key. "model" is a nested ModelConfig object.
+  static TrainConfig fromJson(const nlohmann::json& j, TrainConfig base);
+  static TrainConfig fromJson(const nlohmann::json& j);
+};
+
+/// The data of a training run.
+struct TrainData {
+  AgentWorld world;
+  const navgraph::TaskSet* trainTasks = nullptr;
+  const navgraph::TaskSet* valTasks = nullptr;  ///< may be null: no validation
+  std::vector<agent::EnvEpisode> train, val;
+};
+
+struct TrainSummary {
+  int iterations = 0;
+  double seconds = 0;
+  double bestSuccess = -1;
+  int bestIteration = 0;
+  navgraph::MetricSummary lastVal;
+};
+
+/// Trains into `outDir`: config.json, log.jsonl, log.csv, checkpoint.pt (resumable state),
+/// best.pt (the agent with the best validation SR), last.pt (the final agent).
+/// `resume`: continue from outDir/checkpoint.pt (the stored config is used; it must exist).
+/// `init`: an agent file whose weights start the run (e.g. ASA from a trained base agent).
+TrainSummary trainAgent(const TrainConfig& config, const TrainData& data, const std::string& outDir, bool resume,
+                        const std::string& init = "", bool progress = true);
+
+/// Validation options matching a training config (ASA validates as ASA, base as base).
+EvalOptions validationOptions(const TrainConfig& config);
+
+}  // namespace justask::train

@@ -1,0 +1,91 @@
+#include "justask/train/experiments.h"
+
+#include <sstream>
+
+#include "justask/core/error.h"
+
+namespace justask::train {
+
+using nlohmann::json;
+
+json resultRow(const EvalOptions& o, double askReward, const navgraph::MetricSummary& s) {
+  json r = {{"policy", policyName(o.policy)},
+            {"noise", o.noise},
+            {"episodes", s.episodes},
+            {"sr", s.successRate},
+            {"spl", s.spl},
+            {"ne", s.navError},
+            {"osr", s.oracleSuccessRate},
+            {"tl", s.length},
+            {"ndtw", s.ndtw},
+            {"sdtw", s.sdtw},
+            {"questions", s.questions},
+            {"move_steps", s.moveSteps},
+            {"ask_percentage", s.askPercentage}};
+  if (o.policy == Policy::MC) r["epsilon"] = o.epsilon;
+  if (o.policy == Policy::ASA) r["ask_reward"] = askReward;
+  return r;
+}
+
+json mcSweep(agent::EnvDropModel& base, const AgentWorld& world, const std::vector<agent::EnvEpisode>& eps,
+             const navgraph::TaskSet& tasks, const std::vector<double>& epsilons, uint64_t seed) {
+  json rows = json::array();
+  EvalOptions o;
+  o.seed = seed;
+  rows.push_back(resultRow(o, 0, evaluateAgent(base, world, eps, tasks, o).summary));
+  for (double e : epsilons) {
+    o.policy = Policy::MC;
+    o.epsilon = e;
+    rows.push_back(resultRow(o, 0, evaluateAgent(base, world, eps, tasks, o).summary));
+  }
+  return {{"experiment", "mc_sweep"}, {"rows", rows}};
+}
+
+json asaSweep(std::vector<std::pair<double, agent::EnvDropModel>>& agents, const AgentWorld& world,
+              const std::vector<agent::EnvEpisode>& eps, const navgraph::TaskSet& tasks, uint64_t seed) {
+  json rows = json::array();
+  for (auto& [rAsk, model] : agents) {
+    EvalOptions o;
+    o.seed = seed;
+    o.policy = Policy::ASA;
+    rows.push_back(resultRow(o, rAsk, evaluateAgent(model, world, eps, tasks, o).summary));
+  }
+  return {{"experiment", "asa_sweep"}, {"rows", rows}};
+}
+
+json noiseSweep(agent::EnvDropModel& base, double epsilon, agent::EnvDropModel& asa, double askReward,
+                const AgentWorld& world, const std::vector<agent::EnvEpisode>& eps, const navgraph::TaskSet& tasks,
+                const std::vector<double>& noises, uint64_t seed) {
+  json rows = json::array();
+  for (double c : noises) {
+    EvalOptions mc;
+    mc.seed = seed;
+    mc.policy = Policy::MC;
+    mc.epsilon = epsilon;
+    mc.noise = c;
+    rows.push_back(resultRow(mc, 0, evaluateAgent(base, world, eps, tasks, mc).summary));
+    EvalOptions a = mc;
+    a.policy = Policy::ASA;
+    rows.push_back(resultRow(a, askReward, evaluateAgent(asa, world, eps, tasks, a).summary));
+  }
+  return {{"experiment", "noise_sweep"}, {"rows", rows}};
+}
+
+std::vector<double> parseNumberList(const std::string& text, const std::string& what) {
+  std::vector<double> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      size_t used = 0;
+      out.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw InvalidArgument(what + ": '" + item + "' is not a number (expected a list like 0.1,0.2)");
+    }
+  }
+  if (out.empty()) throw InvalidArgument(what + ": empty list");
+  return out;
+}
+
+}  // namespace justask::train

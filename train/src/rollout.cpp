@@ -1,0 +1,366 @@
+#include "justask/train/rollout.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "justask/agent/angle_features.h"
+#include "justask/core/error.h"
+#include "justask/navgraph/camera.h"
+
+namespace justask::train {
+
+using agent::EnvEpisode;
+using agent::kAngleFeatureSize;
+using navgraph::CandidateList;
+using navgraph::NavGraph;
+
+Policy parsePolicy(const std::string& name) {
+  if (name == "base") return Policy::Base;
+  if (name == "mc") return Policy::MC;
+  if (name == "asa") return Policy::ASA;
+  throw InvalidArgument("unknown policy '" + name + "' (expected base, mc or asa)");
+}
+
+std::string policyName(Policy p) {
+  switch (p) {
+    case Policy::Base: return "base";
+    case Policy::MC: return "mc";
+    case Policy::ASA: return "asa";
+  }
+  return "?";
+}
+
+namespace {
+
+struct EpState {
+  int vp = 0;
+  int headingIndex = 0;
+  int elevationIndex = 1;  // 0: -30, 1: 0, 2: +30 degrees
+  bool ended = false;
+  bool stopped = false;  // ended by choosing STOP
+  int questions = 0;
+  int actions = 0;
+  int forced = -1;  // candidate index the next step must execute (after an ASA question)
+};
+
+int nearestHeadingIndex(double heading) {
+  const double h = std::fmod(std::fmod(heading, 2 * navgraph::kPi) + 2 * navgraph::kPi, 2 * navgraph::kPi);
+  return int(std::lround(h / navgraph::kHeadingIncrement)) % navgraph::kHeadingCount;
+}
+
+// The ground-truth viewpoint nearest `vp`.
+int nearestOnPath(const NavGraph& g, const std::vector<int>& path, int vp) {
+  int best = path.front();
+  double bd = std::numeric_limits<double>::infinity();
+  for (int p : path) {
+    const double d = g.distance(vp, p);
+    if (d < bd) bd = d, best = p;
+  }
+  return best;
+}
+
+}  // namespace
+
+agent::EncodedInstructions encodeBatch(agent::EnvDropModel& model, const std::vector<const EnvEpisode*>& batch) {
+  const int B = int(batch.size());
+  if (B == 0) throw InvalidArgument("rollout: empty batch");
+  int maxLen = 1;
+  for (const auto* e : batch) maxLen = std::max(maxLen, e->length);
+  auto tokens = torch::zeros({B, maxLen}, torch::kInt64);
+  auto lengths = torch::empty({B}, torch::kInt64);
+  int64_t* tp = tokens.data_ptr<int64_t>();
+  int64_t* lp = lengths.data_ptr<int64_t>();
+  for (int i = 0; i < B; ++i) {
+    std::copy(batch[size_t(i)]->tokens.begin(), batch[size_t(i)]->tokens.begin() + maxLen, tp + int64_t(i) * maxLen);
+    lp[i] = batch[size_t(i)]->length;
+  }
+  return model->encode(tokens, lengths);
+}
+
+RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
+                      const std::vector<const EnvEpisode*>& batch, const RolloutOptions& o, std::mt19937_64& rng) {
+  const auto enc = encodeBatch(model, batch);
+  return rollout(model, world, batch, enc, o, rng);
+}
+
+RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
+                      const std::vector<const EnvEpisode*>& batch, const agent::EncodedInstructions& encIn,
+                      const RolloutOptions& o, std::mt19937_64& rng) {
+  const int B = int(batch.size());
+  if (B == 0) throw InvalidArgument("rollout: empty batch");
+  const int D = world.features.dim();
+  const int A = model->config().angleSize;
+  if (A != kAngleFeatureSize) throw InvalidArgument("rollout: angle_size must be 128");
+  if (model->config().featureSize != D) {
+    throw InvalidArgument("rollout: the model expects features of size " + std::to_string(model->config().featureSize) +
+                          " but the feature store gives " + std::to_string(D));
+  }
+  const int F = D + A;
+  const bool teacher = o.feedback == Feedback::Teacher;
+  const bool sample = o.feedback == Feedback::Sample;
+  const bool a2c = sample && o.computeLoss;
+  const agent::Oracle oracle(o.noise);
+
+  RolloutResult result;
+  result.trajectories.resize(static_cast<size_t>(B));
+  std::vector<EpState> st(static_cast<size_t>(B));
+  for (int i = 0; i < B; ++i) {
+    const EnvEpisode& e = *batch[size_t(i)];
+    st[size_t(i)].vp = e.start();
+    st[size_t(i)].headingIndex = nearestHeadingIndex(e.heading);
+    auto& t = result.trajectories[size_t(i)];
+    t.instrId = e.instrId;
+    t.path.push_back({world.graphs->at(e.scan).viewpoint(e.start()).id, e.heading, 0.0});
+  }
+
+  // The active episodes (rows of the compacted decoder batch) and their decoder state.
+  std::vector<int> rows(static_cast<size_t>(B));
+  std::iota(rows.begin(), rows.end(), 0);
+  agent::EncodedInstructions enc = encIn;
+  agent::DecoderState state{encIn.h, encIn.h, encIn.c};
+
+  // Per-step records for the losses (row-aligned with that step's `rows`).
+  struct StepRecord {
+    std::vector<int> rows;
+    torch::Tensor logProb, entropy, value;
+    std::vector<float> reward, pgMask, shaping;
+  };
+  std::vector<StepRecord> steps;
+  std::vector<float> bootstrap(static_cast<size_t>(B), 0.0f);
+  torch::Tensor mlLoss = torch::zeros({});
+
+  const int hardCap = o.maxActions + o.maxQuestions + 1;
+  for (int t = 0; t < hardCap; ++t) {
+    std::vector<int> active;
+    std::vector<int64_t> keep;
+    for (size_t r = 0; r < rows.size(); ++r) {
+      if (!st[size_t(rows[r])].ended) {
+        active.push_back(rows[r]);
+        keep.push_back(int64_t(r));
+      }
+    }
+    if (active.empty()) break;
+    if (active.size() != rows.size()) {
+      auto idx = torch::tensor(keep, torch::kInt64);
+      state.h = state.h.index_select(0, idx);
+      state.hTilde = state.hTilde.index_select(0, idx);
+      state.c = state.c.index_select(0, idx);
+      enc.context = enc.context.index_select(0, idx);
+      enc.mask = enc.mask.index_select(0, idx);
+      rows = active;
+    }
+    const int R = int(rows.size());
+
+    // Observations of the active episodes.
+    std::vector<const CandidateList*> cands(static_cast<size_t>(R));
+    std::vector<int> askIndex(static_cast<size_t>(R), -1);
+    int K = 1;
+    for (int r = 0; r < R; ++r) {
+      const auto& s = st[size_t(rows[size_t(r)])];
+      cands[size_t(r)] = &world.candidates->get(batch[size_t(rows[size_t(r)])]->scan, s.vp, s.headingIndex);
+      const int n = int(cands[size_t(r)]->size());
+      const bool canAsk = o.policy == Policy::ASA && !teacher && s.forced < 0 && s.questions < o.maxQuestions;
+      if (canAsk) askIndex[size_t(r)] = n + 1;
+      K = std::max(K, n + 1 + (canAsk ? 1 : 0));
+    }
+    auto views = torch::empty({R, 36, F});
+    auto candFeat = torch::zeros({R, K, F});
+    auto candMask = torch::ones({R, K}, torch::kBool);
+    auto action = torch::empty({R, A});
+    float* vptr = views.data_ptr<float>();
+    float* cptr = candFeat.data_ptr<float>();
+    bool* mptr = candMask.data_ptr<bool>();
+    float* aptr = action.data_ptr<float>();
+    for (int r = 0; r < R; ++r) {
+      const auto& s = st[size_t(rows[size_t(r)])];
+      const EnvEpisode& e = *batch[size_t(rows[size_t(r)])];
+      const float* img = D > 0 ? world.features.get(e.scan, s.vp) : nullptr;
+      const auto& angles = agent::viewAngleFeatures(s.headingIndex);
+      float* vrow = vptr + int64_t(r) * 36 * F;
+      for (int v = 0; v < 36; ++v) {
+        if (D > 0) std::copy(img + int64_t(v) * D, img + int64_t(v + 1) * D, vrow + int64_t(v) * F);
+        std::copy(angles.begin() + v * A, angles.begin() + (v + 1) * A, vrow + int64_t(v) * F + D);
+      }
+      const auto& cl = *cands[size_t(r)];
+      float* crow = cptr + int64_t(r) * K * F;
+      for (size_t k = 0; k < cl.size(); ++k) {
+        if (D > 0) std::copy(img + int64_t(cl[k].viewIndex) * D, img + int64_t(cl[k].viewIndex + 1) * D, crow + int64_t(k) * F);
+        agent::angleFeature(cl[k].heading, cl[k].elevation, crow + int64_t(k) * F + D);
+        mptr[int64_t(r) * K + int64_t(k)] = false;
+      }
+      mptr[int64_t(r) * K + int64_t(cl.size())] = false;  // STOP: zeros
+      if (askIndex[size_t(r)] >= 0) {  // ask: ones
+        std::fill(crow + int64_t(askIndex[size_t(r)]) * F, crow + int64_t(askIndex[size_t(r)] + 1) * F, 1.0f);
+        mptr[int64_t(r) * K + askIndex[size_t(r)]] = false;
+      }
+      agent::angleFeature(s.headingIndex * navgraph::kHeadingIncrement,
+                          (s.elevationIndex - 1) * navgraph::kElevationIncrement, aptr + int64_t(r) * A);
+    }
+
+    auto [next, logits] = model->step(action, views, candFeat, candMask, state, enc);
+    state = next;
+
+    // Teacher targets: the next viewpoint on the shortest path (STOP at the goal).
+    std::vector<int> target(static_cast<size_t>(R), -100);
+    for (int r = 0; r < R; ++r) {
+      const auto& s = st[size_t(rows[size_t(r)])];
+      const EnvEpisode& e = *batch[size_t(rows[size_t(r)])];
+      target[size_t(r)] = agent::Oracle::shortestAction(world.graphs->at(e.scan), s.vp, e.goal(), *cands[size_t(r)]);
+      if (target[size_t(r)] < 0) target[size_t(r)] = -100;
+    }
+    if (teacher && o.computeLoss) {
+      auto tt = torch::from_blob(target.data(), {R}, torch::kInt).to(torch::kInt64);
+      mlLoss = mlLoss + torch::nn::functional::cross_entropy(
+                            logits, tt, torch::nn::functional::CrossEntropyFuncOptions().ignore_index(-100).reduction(torch::kSum));
+    }
+
+    // The agent's choices.
+    std::vector<int> chosen(static_cast<size_t>(R), 0);
+    StepRecord rec;
+    if (sample) {
+      auto logp = torch::log_softmax(logits, 1);
+      auto probs = logp.exp();
+      auto pick = torch::multinomial(probs.detach(), 1).squeeze(1);
+      auto pa = pick.accessor<int64_t, 1>();
+      for (int r = 0; r < R; ++r) chosen[size_t(r)] = int(pa[r]);
+      if (a2c) {
+        rec.logProb = logp.gather(1, pick.unsqueeze(1)).squeeze(1);
+        rec.entropy = -(probs * logp.masked_fill(candMask, 0.0)).sum(1);
+      }
+    } else if (!teacher) {
+      auto am = logits.argmax(1);
+      auto aa = am.accessor<int64_t, 1>();
+      for (int r = 0; r < R; ++r) chosen[size_t(r)] = int(aa[r]);
+    }
+    torch::Tensor probsMc;
+    if (o.policy == Policy::MC) probsMc = torch::softmax(logits.detach(), 1).contiguous();
+    torch::Tensor valueNow;
+    if (a2c) {
+      rec.value = model->value(state);
+      valueNow = rec.value.detach();
+      rec.rows = rows;
+      rec.reward.assign(size_t(R), 0.0f);
+      rec.pgMask.assign(size_t(R), 1.0f);
+      rec.shaping.assign(size_t(R), 0.0f);
+    }
+
+    for (int r = 0; r < R; ++r) {
+      const int i = rows[size_t(r)];
+      auto& s = st[size_t(i)];
+      const EnvEpisode& e = *batch[size_t(i)];
+      const NavGraph& g = world.graphs->at(e.scan);
+      const auto& cl = *cands[size_t(r)];
+      const int n = int(cl.size());
+      auto& traj = result.trajectories[size_t(i)];
+      bool policyChoice = true;
+      int a = chosen[size_t(r)];
+      if (teacher) a = target[size_t(r)] >= 0 ? target[size_t(r)] : oracle.answer(g, s.vp, e.goal(), cl, rng);
+      if (s.forced >= 0) {  // the answer to the previous step's question
+        a = s.forced;
+        s.forced = -1;
+        policyChoice = false;
+      }
+      bool asked = false;
+      if (o.policy == Policy::MC && policyChoice && s.questions < o.maxQuestions && n >= 1) {
+        const float* p = probsMc.data_ptr<float>() + int64_t(r) * probsMc.size(1);
+        float p0 = -1, p1 = -1;
+        for (int k = 0; k <= n; ++k) {
+          if (p[k] > p0) p1 = p0, p0 = p[k];
+          else if (p[k] > p1) p1 = p[k];
+        }
+        if (p0 - p1 < o.epsilon) {
+          a = oracle.answer(g, s.vp, e.goal(), cl, rng);
+          asked = true;
+        }
+      }
+      if (a2c && !policyChoice) rec.pgMask[size_t(r)] = 0.0f;
+      const double distBefore = g.distance(s.vp, e.goal());
+      if (o.policy == Policy::ASA && a >= 0 && a == askIndex[size_t(r)]) {
+        // A question: the state is kept; the next step executes the answer.
+        s.forced = oracle.answer(g, s.vp, e.goal(), cl, rng);
+        ++s.questions;
+        ++result.questions;
+        traj.asks.push_back({int(traj.path.size()) - 1, g.viewpoint(s.vp).id,
+                             s.forced < n ? cl[size_t(s.forced)].id() : g.viewpoint(s.vp).id});
+        if (a2c) {
+          rec.reward[size_t(r)] = float(-o.askReward);
+          if (o.shaping) rec.shaping[size_t(r)] = float(-g.distance(s.vp, nearestOnPath(g, e.path, s.vp)));
+        }
+        continue;
+      }
+      if (a > n || a < 0) a = n;  // never execute a padded index
+      if (asked) {
+        ++s.questions;
+        ++result.questions;
+        traj.asks.push_back({int(traj.path.size()) - 1, g.viewpoint(s.vp).id,
+                             a < n ? cl[size_t(a)].id() : g.viewpoint(s.vp).id});
+      }
+      ++s.actions;
+      float reward = 0, shaping = 0;
+      if (a == n) {
+        s.ended = true;
+        s.stopped = true;
+        reward = distBefore < o.successDistance ? 2.0f : -2.0f;
+      } else {
+        const int from = s.vp;
+        const auto& c = cl[size_t(a)];
+        s.vp = c.viewpoint->index;
+        s.headingIndex = c.viewIndex % navgraph::kHeadingCount;
+        s.elevationIndex = c.viewIndex / navgraph::kHeadingCount;
+        traj.path.push_back({c.id(), s.headingIndex * navgraph::kHeadingIncrement,
+                             (s.elevationIndex - 1) * navgraph::kElevationIncrement});
+        const double distAfter = g.distance(s.vp, e.goal());
+        reward = distAfter < distBefore ? 1.0f : (distAfter > distBefore ? -1.0f : 0.0f);
+        if (o.shaping) shaping = float((distBefore - distAfter) - g.distance(s.vp, nearestOnPath(g, e.path, from)));
+        if (s.actions >= o.maxActions) {  // out of actions: bootstrapped with the critic (EnvDrop)
+          s.ended = true;
+          if (a2c) bootstrap[size_t(i)] = valueNow[r].item<float>();
+        }
+      }
+      if (a2c) {
+        rec.reward[size_t(r)] = reward;
+        rec.shaping[size_t(r)] = shaping;
+      }
+    }
+    if (a2c) steps.push_back(std::move(rec));
+  }
+
+  if (teacher && o.computeLoss) {
+    result.loss = mlLoss / double(B);
+    result.mlLoss = result.loss.item<double>();
+  }
+  if (a2c && !steps.empty()) {
+    std::vector<float> ret = bootstrap;  // discounted return per episode, built backwards
+    torch::Tensor pg = torch::zeros({}), critic = torch::zeros({}), ent = torch::zeros({});
+    double total = 0, rewardSum = 0;
+    for (int t = int(steps.size()) - 1; t >= 0; --t) {
+      const auto& rec = steps[size_t(t)];
+      const int R = int(rec.rows.size());
+      std::vector<float> tgt(static_cast<size_t>(R));
+      for (int r = 0; r < R; ++r) {
+        float& g = ret[size_t(rec.rows[size_t(r)])];
+        g = g * float(o.gamma) + rec.reward[size_t(r)];
+        tgt[size_t(r)] = g + rec.shaping[size_t(r)];
+        rewardSum += rec.reward[size_t(r)];
+      }
+      total += R;
+      auto target = torch::from_blob(tgt.data(), {R}).clone();
+      auto pm = torch::from_blob(const_cast<float*>(rec.pgMask.data()), {R}).clone();
+      auto adv = target - rec.value.detach();
+      pg = pg + (-rec.logProb * adv * pm).sum();
+      critic = critic + (target - rec.value).pow(2).sum() * 0.5;
+      ent = ent + (rec.entropy * pm).sum();
+    }
+    total = std::max(total, 1.0);
+    result.loss = (pg + critic - o.entropyWeight * ent) / total;
+    result.policyLoss = pg.item<double>() / total;
+    result.criticLoss = critic.item<double>() / total;
+    result.entropy = ent.item<double>() / total;
+    result.meanReward = rewardSum / B;
+  }
+  return result;
+}
+
+}  // namespace justask::train

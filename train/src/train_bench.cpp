@@ -1,0 +1,49 @@
+#include "justask/train/train_bench.h"
+
+#include "justask/core/error.h"
+#include "justask/core/timer.h"
+
+namespace justask::train {
+
+TrainTiming timeTrainingIterations(const TrainConfig& config, const TrainData& data, int warmup, int iterations) {
+  if (data.train.empty()) throw InvalidArgument("bench train: no episodes");
+  torch::manual_seed(config.seed);
+  if (config.threads > 0) torch::set_num_threads(config.threads);
+  agent::EnvDropModel model(config.model);
+  model->train();
+  torch::optim::RMSprop optim(model->parameters(), torch::optim::RMSpropOptions(config.learningRate));
+  RolloutOptions teacher;
+  teacher.feedback = Feedback::Teacher;
+  teacher.maxActions = config.maxActions;
+  teacher.computeLoss = true;
+  RolloutOptions sample = teacher;
+  sample.feedback = Feedback::Sample;
+  std::mt19937_64 rng(config.seed);
+  TrainTiming t;
+  Stopwatch clock;
+  size_t next = 0;
+  double steps = 0;
+  for (int it = 0; it < warmup + iterations; ++it) {
+    if (it == warmup) clock.reset();
+    std::vector<const agent::EnvEpisode*> batch;
+    for (int b = 0; b < config.batchSize; ++b) batch.push_back(&data.train[next++ % data.train.size()]);
+    optim.zero_grad();
+    const auto enc = encodeBatch(model, batch);
+    auto a = rollout(model, data.world, batch, enc, teacher, rng);
+    auto b = rollout(model, data.world, batch, enc, sample, rng);
+    (a.loss * config.mlWeight + b.loss).backward();
+    torch::nn::utils::clip_grad_norm_(model->parameters(), config.gradClip);
+    optim.step();
+    if (it >= warmup) {
+      for (const auto* r : {&a, &b}) {
+        for (const auto& tr : r->trajectories) steps += double(tr.path.size());
+      }
+    }
+  }
+  t.iterations = iterations;
+  t.secondsPerIteration = iterations > 0 ? clock.seconds() / iterations : 0;
+  t.meanDecoderSteps = iterations > 0 ? steps / iterations / config.batchSize : 0;
+  return t;
+}
+
+}  // namespace justask::train

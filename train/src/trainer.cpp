@@ -1,0 +1,363 @@
+#include "justask/train/trainer.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <numeric>
+#include <sstream>
+
+#include <ATen/CPUGeneratorImpl.h>
+
+#include "justask/agent/model_io.h"
+#include "justask/core/error.h"
+#include "justask/core/file_util.h"
+#include "justask/core/json_util.h"
+#include "justask/core/progress.h"
+#include "justask/core/timer.h"
+
+namespace justask::train {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+nlohmann::json TrainConfig::toJson() const {
+  return {{"model", model.toJson()},
+          {"policy", policyName(policy)},
+          {"iterations", iterations},
+          {"batch_size", batchSize},
+          {"learning_rate", learningRate},
+          {"ml_weight", mlWeight},
+          {"reinforce", reinforce},
+          {"gamma", gamma},
+          {"entropy_weight", entropyWeight},
+          {"grad_clip", gradClip},
+          {"max_actions", maxActions},
+          {"ask_reward", askReward},
+          {"shaping", shaping},
+          {"max_questions", maxQuestions},
+          {"noise", noise},
+          {"eval_every", evalEvery},
+          {"eval_episodes", evalEpisodes},
+          {"seed", seed},
+          {"threads", threads},
+          {"max_minutes", maxMinutes}};
+}
+
+TrainConfig TrainConfig::fromJson(const nlohmann::json& j, TrainConfig c) {
+  if (!j.is_object()) throw InvalidArgument("train config: expected a JSON object");
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string& k = it.key();
+    const auto& v = it.value();
+    auto bad = [&](const std::string& want) {
+      return InvalidArgument("train config key '" + k + "': expected " + want + ", got " + v.dump());
+    };
+    auto integer = [&](int& dst, int lo) {
+      if (!v.is_number_integer() || v.get<int64_t>() < lo) throw bad("an integer >= " + std::to_string(lo));
+      dst = v.get<int>();
+    };
+    auto number = [&](double& dst, double lo, double hi) {
+      if (!v.is_number() || v.get<double>() < lo || v.get<double>() > hi) {
+        throw bad("a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      }
+      dst = v.get<double>();
+    };
+    auto boolean = [&](bool& dst) {
+      if (!v.is_boolean()) throw bad("true or false");
+      dst = v.get<bool>();
+    };
+    if (k == "model") {
+      json merged = c.model.toJson();
+      if (!v.is_object()) throw bad("an object");
+      for (auto m = v.begin(); m != v.end(); ++m) merged[m.key()] = m.value();
+      c.model = agent::ModelConfig::fromJson(merged);
+    } else if (k == "policy") {
+      if (!v.is_string()) throw bad("\"base\" or \"asa\"");
+      c.policy = parsePolicy(v.get<std::string>());
+      if (c.policy == Policy::MC) throw InvalidArgument("train config key 'policy': mc is a test-time policy; train base");
+    } else if (k == "iterations") integer(c.iterations, 0);
+    else if (k == "batch_size") integer(c.batchSize, 1);
+    else if (k == "learning_rate") number(c.learningRate, 0, 1);
+    else if (k == "ml_weight") number(c.mlWeight, 0, 1e6);
+    else if (k == "reinforce") boolean(c.reinforce);
+    else if (k == "gamma") number(c.gamma, 0, 1);
+    else if (k == "entropy_weight") number(c.entropyWeight, 0, 1e6);
+    else if (k == "grad_clip") number(c.gradClip, 0, 1e12);
+    else if (k == "max_actions") integer(c.maxActions, 1);
+    else if (k == "ask_reward") number(c.askReward, -1e6, 1e6);
+    else if (k == "shaping") boolean(c.shaping);
+    else if (k == "max_questions") integer(c.maxQuestions, 0);
+    else if (k == "noise") number(c.noise, 0, 1);
+    else if (k == "eval_every") integer(c.evalEvery, 1);
+    else if (k == "eval_episodes") integer(c.evalEpisodes, 0);
+    else if (k == "seed") {
+      if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<int64_t>() >= 0)) throw bad("an integer >= 0");
+      c.seed = v.get<uint64_t>();
+    } else if (k == "threads") integer(c.threads, 0);
+    else if (k == "max_minutes") number(c.maxMinutes, 0, 1e9);
+    else throw InvalidArgument("train config: unknown key '" + k + "'");
+  }
+  return c;
+}
+
+TrainConfig TrainConfig::fromJson(const nlohmann::json& j) { return fromJson(j, TrainConfig{}); }
+
+EvalOptions validationOptions(const TrainConfig& c) {
+  EvalOptions e;
+  e.policy = c.policy;
+  e.maxQuestions = c.maxQuestions;
+  e.maxActions = c.maxActions;
+  e.noise = 0;
+  e.seed = c.seed;
+  return e;
+}
+
+namespace {
+
+// The episodes of iteration `iter`: the training set in a fresh permutation per epoch
+// (derived from the seed and the epoch, so a resumed run picks the same batches).
+std::vector<const agent::EnvEpisode*> batchOf(const std::vector<agent::EnvEpisode>& eps, uint64_t seed, int iter,
+                                              int batchSize, std::vector<size_t>& perm, int64_t& permEpoch) {
+  const int64_t n = int64_t(eps.size());
+  std::vector<const agent::EnvEpisode*> out;
+  for (int b = 0; b < batchSize; ++b) {
+    const int64_t k = int64_t(iter) * batchSize + b;
+    const int64_t epoch = k / n;
+    if (epoch != permEpoch) {
+      perm.resize(size_t(n));
+      std::iota(perm.begin(), perm.end(), size_t(0));
+      std::mt19937_64 r(seed * 0x9E3779B97F4A7C15ull + uint64_t(epoch));
+      std::shuffle(perm.begin(), perm.end(), r);
+      permEpoch = epoch;
+    }
+    out.push_back(&eps[perm[size_t(k % n)]]);
+  }
+  return out;
+}
+
+std::string rngState(const std::mt19937_64& r) {
+  std::ostringstream s;
+  s << r;
+  return s.str();
+}
+
+void setRngState(std::mt19937_64& r, const std::string& state) {
+  std::istringstream s(state);
+  s >> r;
+}
+
+// Keeps the log lines whose iteration is <= `iteration` (a resumed run re-creates the rest).
+void truncateLog(const std::string& path, int iteration, bool csv) {
+  if (!fs::exists(path)) return;
+  std::ifstream in(path);
+  std::string line, kept;
+  bool header = csv;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    if (header) {
+      kept += line + "\n";
+      header = false;
+      continue;
+    }
+    int it = 0;
+    if (csv) {
+      it = std::atoi(line.c_str());
+    } else {
+      try {
+        it = json::parse(line).value("iteration", 0);
+      } catch (const json::exception&) {
+        break;  // a torn last line from a kill
+      }
+    }
+    if (it > iteration) break;
+    kept += line + "\n";
+  }
+  writeFileAtomic(path, kept);
+}
+
+const char* kCsvColumns[] = {"iteration", "ml_loss", "policy_loss", "critic_loss", "entropy", "mean_reward",
+                             "train_questions", "seconds", "val_sr", "val_spl", "val_ne", "val_questions"};
+
+}  // namespace
+
+TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, const std::string& outDir, bool resume,
+                        const std::string& init, bool progress) {
+  if (data.train.empty()) throw InvalidArgument("training: no training episodes");
+  fs::create_directories(outDir);
+  const std::string ckptPath = joinPath(outDir, "checkpoint.pt");
+  const std::string logPath = joinPath(outDir, "log.jsonl");
+  const std::string csvPath = joinPath(outDir, "log.csv");
+  TrainConfig config = configIn;
+  if (resume) {
+    if (!fs::exists(ckptPath)) throw IoError("--resume: no checkpoint at " + ckptPath);
+  }
+
+  std::mt19937_64 rng(config.seed);
+  int startIter = 0;
+  double bestSr = -1;
+  int bestIter = 0;
+  double elapsedBefore = 0;
+  std::unique_ptr<torch::serialize::InputArchive> ckpt;
+  if (resume) {
+    ckpt = std::make_unique<torch::serialize::InputArchive>();
+    try {
+      ckpt->load_from(ckptPath);
+    } catch (const c10::Error& e) {
+      throw FormatError(ckptPath, "archive", std::string("unreadable checkpoint (") + e.what_without_backtrace() + ")");
+    }
+    const json st = parseJson(agent::readString(*ckpt, "state"), ckptPath);
+    config = TrainConfig::fromJson(st.at("config"));
+    config.iterations = std::max(config.iterations, configIn.iterations);
+    config.maxMinutes = configIn.maxMinutes;
+    setRngState(rng, st.at("rng").get<std::string>());
+    startIter = st.at("iteration").get<int>();
+    bestSr = st.value("best_sr", -1.0);
+    bestIter = st.value("best_iteration", 0);
+    elapsedBefore = st.value("seconds", 0.0);
+  }
+
+  torch::manual_seed(config.seed);
+  if (config.threads > 0) torch::set_num_threads(config.threads);
+  agent::EnvDropModel model(config.model);
+  torch::optim::RMSprop optim(model->parameters(), torch::optim::RMSpropOptions(config.learningRate));
+
+  if (resume) {
+    torch::serialize::InputArchive mw, ow;
+    ckpt->read("model", mw);
+    model->load(mw);
+    ckpt->read("optimizer", ow);
+    optim.load(ow);
+    torch::Tensor gen;
+    ckpt->read("torch_rng", gen, true);
+    auto generator = at::detail::getDefaultCPUGenerator();
+    generator.set_state(gen);
+    truncateLog(logPath, startIter, false);
+    truncateLog(csvPath, startIter, true);
+  } else {
+    if (!init.empty()) {
+      auto loaded = agent::loadAgent(init);
+      if (loaded.meta["model"] != model->config().toJson()) {
+        throw InvalidArgument("--init " + init + ": its model config " + loaded.meta["model"].dump() +
+                              " differs from the training config's " + model->config().toJson().dump());
+      }
+      torch::NoGradGuard g;
+      auto src = loaded.model->named_parameters();
+      for (auto& p : model->named_parameters()) p.value().copy_(src[p.key()]);
+    }
+    writeFileAtomic(joinPath(outDir, "config.json"), config.toJson().dump(2) + "\n");
+    writeFileAtomic(logPath, "");
+    std::string header;
+    for (const char* c : kCsvColumns) header += std::string(header.empty() ? "" : ",") + c;
+    writeFileAtomic(csvPath, header + "\n");
+  }
+
+  std::ofstream log(logPath, std::ios::app);
+  std::ofstream csv(csvPath, std::ios::app);
+  if (!log || !csv) throw IoError("cannot append to " + logPath + " / " + csvPath);
+
+  auto saveCheckpoint = [&](int iteration, double seconds) {
+    torch::serialize::OutputArchive ar, mw, ow;
+    model->save(mw);
+    optim.save(ow);
+    ar.write("model", mw);
+    ar.write("optimizer", ow);
+    ar.write("torch_rng", at::detail::getDefaultCPUGenerator().get_state(), true);
+    json st = {{"config", config.toJson()}, {"iteration", iteration}, {"rng", rngState(rng)},
+               {"best_sr", bestSr},         {"best_iteration", bestIter}, {"seconds", seconds}};
+    agent::writeString(ar, "state", st.dump());
+    agent::saveArchiveAtomic(ar, ckptPath);
+  };
+  auto agentMeta = [&](int iteration, const navgraph::MetricSummary* val) {
+    json m = {{"policy", policyName(config.policy)}, {"iteration", iteration}, {"train_config", config.toJson()}};
+    if (val) m["val"] = {{"sr", val->successRate}, {"spl", val->spl}, {"ne", val->navError}, {"questions", val->questions}};
+    return m;
+  };
+
+  std::vector<agent::EnvEpisode> valEps = data.val;
+  if (config.evalEpisodes > 0 && int(valEps.size()) > config.evalEpisodes) valEps.resize(size_t(config.evalEpisodes));
+  const EvalOptions valOpt = validationOptions(config);
+
+  RolloutOptions teacherOpt;
+  teacherOpt.feedback = Feedback::Teacher;
+  teacherOpt.policy = config.policy;
+  teacherOpt.maxActions = config.maxActions;
+  teacherOpt.computeLoss = true;
+  RolloutOptions sampleOpt = teacherOpt;
+  sampleOpt.feedback = Feedback::Sample;
+  sampleOpt.askReward = config.askReward;
+  sampleOpt.shaping = config.policy == Policy::ASA && config.shaping;
+  sampleOpt.maxQuestions = config.maxQuestions;
+  sampleOpt.noise = config.noise;
+  sampleOpt.gamma = config.gamma;
+  sampleOpt.entropyWeight = config.entropyWeight;
+
+  TrainSummary summary;
+  Stopwatch clock;
+  ProgressBar bar("train " + policyName(config.policy), size_t(config.iterations), progress);
+  bar.update(size_t(startIter));
+  std::vector<size_t> perm;
+  int64_t permEpoch = -1;
+  model->train();
+  int iter = startIter;
+  for (; iter < config.iterations; ++iter) {
+    if (config.maxMinutes > 0 && clock.seconds() > config.maxMinutes * 60) break;
+    const auto batch = batchOf(data.train, config.seed, iter, config.batchSize, perm, permEpoch);
+    optim.zero_grad();
+    torch::Tensor loss = torch::zeros({});
+    RolloutResult t, s;
+    const auto enc = encodeBatch(model, batch);
+    if (config.mlWeight > 0) {
+      t = rollout(model, data.world, batch, enc, teacherOpt, rng);
+      loss = loss + t.loss * config.mlWeight;
+    }
+    if (config.reinforce) {
+      s = rollout(model, data.world, batch, enc, sampleOpt, rng);
+      loss = loss + s.loss;
+    }
+    loss.backward();
+    torch::nn::utils::clip_grad_norm_(model->parameters(), config.gradClip);
+    optim.step();
+
+    const int done = iter + 1;
+    json line = {{"iteration", done},          {"ml_loss", t.mlLoss},         {"policy_loss", s.policyLoss},
+                 {"critic_loss", s.criticLoss}, {"entropy", s.entropy},       {"mean_reward", s.meanReward},
+                 {"train_questions", double(s.questions) / double(batch.size())},
+                 {"seconds", elapsedBefore + clock.seconds()}};
+    std::string valCsv = ",,,";
+    const bool evalNow = done % config.evalEvery == 0 || done == config.iterations;
+    if (evalNow && data.valTasks && !valEps.empty()) {
+      const auto r = evaluateAgent(model, data.world, valEps, *data.valTasks, valOpt);
+      summary.lastVal = r.summary;
+      line["val_sr"] = r.summary.successRate;
+      line["val_spl"] = r.summary.spl;
+      line["val_ne"] = r.summary.navError;
+      line["val_questions"] = r.summary.questions;
+      std::ostringstream v;
+      v << r.summary.successRate << "," << r.summary.spl << "," << r.summary.navError << "," << r.summary.questions;
+      valCsv = v.str();
+      if (r.summary.successRate > bestSr) {
+        bestSr = r.summary.successRate;
+        bestIter = done;
+        agent::saveAgent(joinPath(outDir, "best.pt"), model, agentMeta(done, &r.summary));
+      }
+    }
+    log << line.dump() << "\n" << std::flush;
+    csv << done << "," << t.mlLoss << "," << s.policyLoss << "," << s.criticLoss << "," << s.entropy << ","
+        << s.meanReward << "," << double(s.questions) / double(batch.size()) << "," << elapsedBefore + clock.seconds()
+        << "," << valCsv << "\n"
+        << std::flush;
+    if (evalNow) saveCheckpoint(done, elapsedBefore + clock.seconds());
+    bar.update(size_t(done));
+  }
+  bar.finish();
+  saveCheckpoint(iter, elapsedBefore + clock.seconds());
+  agent::saveAgent(joinPath(outDir, "last.pt"), model, agentMeta(iter, nullptr));
+  if (bestSr < 0) agent::saveAgent(joinPath(outDir, "best.pt"), model, agentMeta(iter, nullptr));
+  summary.iterations = iter;
+  summary.seconds = elapsedBefore + clock.seconds();
+  summary.bestSuccess = bestSr;
+  summary.bestIteration = bestIter;
+  return summary;
+}
+
+}  // namespace justask::train
