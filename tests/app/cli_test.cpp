@@ -378,4 +378,45 @@ TEST_F(Cli, NoSubcommandFails) {
   EXPECT_NE(r.code, 0) << r.describe();
 }
 
+TEST_F(Cli, AgentTrainEvalExperimentAndReport) {
+  const std::string vocab = (dir_ / "vocab.txt").string();
+  RunResult r = run({"vocab", "--tasks", tasks_.string(), "--min-count", "1", "--out", vocab});
+  ASSERT_EQ(r.code, 0) << r.describe();
+  const std::string runDir = (dir_ / "run").string();
+  r = run({"agent", "train", "--graphs", graphs_.string(), "--vocab", vocab, "--train", tasks_.string(), "--val",
+           tasks_.string(), "--out", runDir, "--iterations", "6", "--batch", "4", "--hidden", "16", "--eval-every", "3",
+           "--threads", "1", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.describe();
+  EXPECT_TRUE(fs::exists(runDir + "/best.pt"));
+  EXPECT_EQ(lines(slurp(runDir + "/log.jsonl")).size(), 6u);
+  // MC asking at every step with the oracle follows the shortest path; `eval` re-scores the file.
+  const std::string traj = (dir_ / "mc.json").string(), scores = (dir_ / "mc_scores.json").string();
+  r = run({"agent", "eval", "--graphs", graphs_.string(), "--vocab", vocab, "--agent", runDir + "/best.pt", "--tasks",
+           tasks_.string(), "--policy", "mc", "--epsilon", "1.01", "--out", traj, "--json", scores});
+  ASSERT_EQ(r.code, 0) << r.describe();
+  const json s = json::parse(slurp(scores));
+  EXPECT_DOUBLE_EQ(s["summary"]["success_rate"].get<double>(), 1.0) << s.dump();
+  EXPECT_GT(s["summary"]["questions"].get<double>(), 0.0);
+  r = run({"eval", "--graphs", graphs_.string(), "--tasks", tasks_.string(), "--trajectories", traj});
+  ASSERT_EQ(r.code, 0) << r.describe();
+  // The experiments write results JSON; the report renders them.
+  const std::string results = (dir_ / "results").string();
+  r = run({"experiment", "mc", "--graphs", graphs_.string(), "--vocab", vocab, "--agent", runDir + "/best.pt",
+           "--tasks", tasks_.string(), "--epsilons", "0.2,0.6", "--out", results + "/mc.json"});
+  ASSERT_EQ(r.code, 0) << r.describe();
+  EXPECT_EQ(json::parse(slurp(results + "/mc.json"))["rows"].size(), 3u);
+  r = run({"report", results, "-o", (dir_ / "report.html").string()});
+  ASSERT_EQ(r.code, 0) << r.describe();
+  EXPECT_NE(slurp(dir_ / "report.html").find("<svg"), std::string::npos);
+  // Bad input: a base agent asked to run as ASA; a file that is not an agent.
+  r = run({"agent", "eval", "--graphs", graphs_.string(), "--vocab", vocab, "--agent", runDir + "/best.pt", "--tasks",
+           tasks_.string(), "--policy", "asa"});
+  EXPECT_NE(expectOneErrorLine(r).find("trained as ASA"), std::string::npos);
+  r = run({"agent", "eval", "--graphs", graphs_.string(), "--vocab", vocab, "--agent", vocab, "--tasks", tasks_.string()});
+  EXPECT_NE(expectOneErrorLine(r).find(vocab), std::string::npos);
+  r = run({"agent", "train", "--graphs", graphs_.string(), "--vocab", vocab, "--train", tasks_.string(), "--out",
+           (dir_ / "run2").string(), "--resume"});
+  EXPECT_NE(expectOneErrorLine(r).find("checkpoint"), std::string::npos);
+}
+
 }  // namespace

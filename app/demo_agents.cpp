@@ -1,0 +1,202 @@
+#include "demo_agents.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+
+#include "justask/agent/model_io.h"
+#include "justask/core/error.h"
+#include "justask/core/file_util.h"
+#include "justask/features/precompute.h"
+#include "justask/navgraph/tokenizer.h"
+#include "justask/renderer/image.h"
+#include "justask/renderer/renderer.h"
+#include "justask/renderer/snapshot.h"
+#include "justask/scene/mesh_io.h"
+#include "justask/train/experiments.h"
+#include "justask/train/report.h"
+#include "justask/train/trainer.h"
+
+namespace justask::app {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string shippedAgentsDir() {
+  // The agents sit beside the default CNN: assets/models/default_cnn.onnx -> assets/agents.
+  return (fs::path(features::defaultCnnPath()).parent_path().parent_path() / "agents").string();
+}
+
+namespace {
+
+// The question log of one policy's run: one JSON line per episode that asked (docs/FORMATS.md).
+void writeSnapshots(const std::string& dataset, const std::string& dir, const std::string& policy,
+                    const train::AgentWorld& world, const navgraph::TaskSet& tasks,
+                    const std::vector<navgraph::Trajectory>& trajs, int episodes, json& log) {
+  auto r = renderer::createRenderer(renderer::BackendRequest{renderer::Backend::Embree});
+  std::map<std::string, std::shared_ptr<const scene::Scene>> scenes;
+  renderer::RenderSettings s;
+  int written = 0;
+  for (int e = 0; e < std::min<int>(episodes, int(trajs.size())); ++e) {
+    const auto& t = trajs[size_t(e)];
+    if (t.asks.empty()) continue;
+    const auto* ep = tasks.find(t.instrId);
+    const auto& task = tasks.task(*ep);
+    const int scan = world.graphs->index(task.scan);
+    const auto& g = world.graphs->at(scan);
+    auto& mesh = scenes[task.scan];
+    if (!mesh) mesh = scene::loadScene(joinPath(dataset, "scans/" + task.scan + "/" + task.scan + ".glb"));
+    json entry = {{"instr_id", t.instrId}, {"policy", policy}, {"instruction", tasks.instruction(*ep)},
+                  {"scan", task.scan},     {"questions", json::array()}};
+    for (size_t q = 0; q < t.asks.size(); ++q) {
+      const auto& a = t.asks[q];
+      const auto& pt = t.path[size_t(a.step)];
+      const int vp = g.index(a.viewpoint);
+      const auto& v = g.viewpoint(vp);
+      const int headingIndex = int(std::lround(pt.heading / (M_PI / 6))) % 12;
+      std::vector<renderer::SnapshotCandidate> cands;
+      int answerLabel = 0;
+      const auto& cl = world.candidates->get(scan, vp, (headingIndex + 12) % 12);
+      for (size_t k = 0; k < cl.size(); ++k) {
+        const auto* c = cl[k].viewpoint;
+        cands.push_back({int(k) + 1, c->position.x, c->position.y, c->floorHeight(), c->id});
+        if (c->id == a.answer) answerLabel = int(k) + 1;
+      }
+      const renderer::CameraPose pose{v.position.x, v.position.y, v.position.z, pt.heading, 0.0};
+      const auto img = renderer::makeSnapshot(*r, mesh, pose, s, cands);
+      const std::string file = policy + "/" + t.instrId + "_q" + std::to_string(q) + ".png";
+      renderer::writeImage(joinPath(dir, file), img);
+      ++written;
+      entry["questions"].push_back({{"step", a.step},
+                                    {"viewpoint", a.viewpoint},
+                                    {"heading", pt.heading},
+                                    {"snapshot", file},
+                                    {"answer", a.answer},
+                                    {"answer_label", answerLabel}});
+    }
+    log.push_back(entry);
+  }
+  std::printf("   %s: %d snapshots (questions of the first %d episodes) -> %s/%s/\n", policy.c_str(), written, episodes,
+              dir.c_str(), policy.c_str());
+}
+
+}  // namespace
+
+void runDemoAgents(const DemoAgentOptions& o) {
+  const std::string agentsDir = o.retrain ? joinPath(o.out, "agents") : shippedAgentsDir();
+  const std::string vocabFile = joinPath(agentsDir, "procedural_vocab.txt");
+  const std::string baseFile = joinPath(agentsDir, "procedural_base.pt");
+  const std::string asaFile = joinPath(agentsDir, "procedural_asa.pt");
+  const std::string conn = joinPath(o.dataset, "connectivity");
+
+  train::AgentWorld world;
+  world.graphs = std::make_shared<const navgraph::NavGraphSet>(navgraph::NavGraphSet::load(conn));
+  world.candidates = std::make_shared<const navgraph::CandidateIndex>(world.graphs);
+  const navgraph::TaskSet trainTasks = navgraph::TaskSet::load(joinPath(o.dataset, "tasks/R2R_train.json"), world.graphs.get());
+  const navgraph::TaskSet unseen = navgraph::TaskSet::load(joinPath(o.dataset, "tasks/R2R_val_unseen.json"), world.graphs.get());
+
+  if (o.retrain) {
+    std::cout << "== 6a. training the default agents (--retrain) -> " << agentsDir << "\n";
+    fs::create_directories(agentsDir);
+    if (!fs::exists(vocabFile)) navgraph::buildVocab(trainTasks.allInstructions(), 5).save(vocabFile);
+    const auto vocab = navgraph::Vocab::load(vocabFile);
+    features::PrecomputeOptions fo;
+    fo.dataset = o.dataset;
+    fo.out = joinPath(o.out, "features/default_cnn_all.h5");
+    fo.width = fo.height = 224;
+    const auto fr = features::precomputeFeatures(fo);
+    std::printf("   features of all houses: %zu viewpoints -> %s\n", fr.viewpoints, fo.out.c_str());
+    const auto all = features::loadFeatureStore(fo.out);
+    train::TrainData data;
+    data.world = world;
+    data.world.features = agent::ViewFeatureTable(all, *world.graphs);
+    const navgraph::TaskSet valSeen = navgraph::TaskSet::load(joinPath(o.dataset, "tasks/R2R_val_seen.json"), world.graphs.get());
+    data.trainTasks = &trainTasks;
+    data.valTasks = &valSeen;
+    data.train = agent::prepareEpisodes(trainTasks, *world.graphs, vocab);
+    data.val = agent::prepareEpisodes(valSeen, *world.graphs, vocab);
+    train::TrainConfig c;
+    c.model.vocabSize = vocab.size();
+    c.model.featureSize = all.dim();
+    c.model.hidden = 256;
+    c.model.wordEmbedding = 128;
+    c.iterations = o.baseIterations;
+    c.evalEvery = 250;
+    c.learningRate = 5e-4;
+    c.seed = o.seed;
+    train::trainAgent(c, data, joinPath(o.out, "runs/base"), fs::exists(joinPath(o.out, "runs/base/checkpoint.pt")), "", true);
+    fs::copy_file(joinPath(o.out, "runs/base/best.pt"), baseFile, fs::copy_options::overwrite_existing);
+    train::TrainConfig a = c;
+    a.policy = train::Policy::ASA;
+    a.iterations = o.asaIterations;
+    const bool resumeAsa = fs::exists(joinPath(o.out, "runs/asa/checkpoint.pt"));
+    train::trainAgent(a, data, joinPath(o.out, "runs/asa"), resumeAsa, resumeAsa ? "" : baseFile, true);
+    fs::copy_file(joinPath(o.out, "runs/asa/best.pt"), asaFile, fs::copy_options::overwrite_existing);
+  }
+  for (const auto& f : {vocabFile, baseFile, asaFile}) {
+    if (!fs::exists(f)) throw IoError("default agent file missing: " + f + " (run `justask demo --retrain` to train them)");
+  }
+  const auto vocab = navgraph::Vocab::load(vocabFile);
+  const auto store = features::loadFeatureStore(o.unseenFeatures);
+  world.features = agent::ViewFeatureTable(store, *world.graphs);
+  auto base = agent::loadAgent(baseFile);
+  auto asa = agent::loadAgent(asaFile);
+  for (auto* a : {&base, &asa}) {
+    if (a->model->config().vocabSize != vocab.size() || a->model->config().featureSize != store.dim()) {
+      throw InvalidArgument("default agents do not match this dataset's vocabulary / features (vocab " +
+                            std::to_string(vocab.size()) + ", features " + std::to_string(store.dim()) +
+                            "); run `justask demo --retrain`");
+    }
+  }
+  const auto eps = agent::prepareEpisodes(unseen, *world.graphs, vocab);
+  world.features.requireScans(eps);
+
+  std::cout << "== 6. agents in the unseen houses (" << eps.size() << " episodes, simulated oracle): base, MC, ASA\n";
+  const std::string results = joinPath(o.out, "results");
+  fs::create_directories(results);
+  auto mc = train::mcSweep(base.model, world, eps, unseen, {0.1, 0.2, 0.3, 0.4, 0.5}, o.seed);
+  std::vector<std::pair<double, agent::EnvDropModel>> asaList{
+      {asa.meta["train_config"].value("ask_reward", 0.1), asa.model}};
+  auto as = train::asaSweep(asaList, world, eps, unseen, o.seed);
+  auto noise = train::noiseSweep(base.model, 0.5, asa.model, asaList[0].first, world, eps, unseen, {0.0, 0.2, 0.4}, o.seed);
+  for (auto* j : {&mc, &as, &noise}) {
+    (*j)["split"] = "val_unseen (procedural)";
+    (*j)["agent"] = agentsDir;
+  }
+  writeFileAtomic(joinPath(results, "mc_sweep.json"), mc.dump(2) + "\n");
+  writeFileAtomic(joinPath(results, "asa_sweep.json"), as.dump(2) + "\n");
+  writeFileAtomic(joinPath(results, "noise_sweep.json"), noise.dump(2) + "\n");
+  std::printf("   %-16s %6s %6s %6s %9s %6s\n", "policy", "SR", "SPL", "NE", "questions", "ask%");
+  auto row = [](const json& r, const std::string& name) {
+    std::printf("   %-16s %6.3f %6.3f %6.2f %9.2f %6.1f\n", name.c_str(), r["sr"].get<double>(), r["spl"].get<double>(),
+                r["ne"].get<double>(), r["questions"].get<double>(), 100 * r["ask_percentage"].get<double>());
+  };
+  row(mc["rows"][0], "base");
+  row(mc["rows"][5], "MC eps=0.5");
+  row(as["rows"][0], "ASA");
+
+  std::cout << "== 7. the snapshots a person sees when the agent asks\n";
+  const std::string snapDir = joinPath(o.out, "snapshots");
+  json log = json::array();
+  for (auto [policy, model] : {std::pair<train::Policy, agent::EnvDropModel*>{train::Policy::MC, &base.model},
+                               {train::Policy::ASA, &asa.model}}) {
+    train::EvalOptions eo;
+    eo.policy = policy;
+    eo.seed = o.seed;
+    std::vector<agent::EnvEpisode> first(eps.begin(), eps.begin() + std::min<size_t>(eps.size(), size_t(o.snapshotEpisodes)));
+    const auto r = train::evaluateAgent(*model, world, first, unseen, eo);
+    navgraph::writeTrajectories(joinPath(o.out, "trajectories/" + train::policyName(policy) + "_agent.json"), r.trajectories);
+    writeSnapshots(o.dataset, snapDir, train::policyName(policy), world, unseen, r.trajectories, o.snapshotEpisodes, log);
+  }
+  std::string lines;
+  for (const auto& e : log) lines += e.dump() + "\n";
+  writeFileAtomic(joinPath(snapDir, "questions.jsonl"), lines);
+
+  std::cout << "== 8. report\n";
+  const std::string html = joinPath(o.out, "report.html");
+  writeFileAtomic(html, train::renderReport(results, "justask demo: asking agents in unseen procedural houses"));
+  std::cout << "   " << html << "\n";
+}
+
+}  // namespace justask::app
