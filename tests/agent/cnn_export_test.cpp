@@ -167,7 +167,9 @@ TEST(CnnExport, ShippedDefaultCnnIsValidAndAgrees) {
   int h = 0, w = 0;
   const std::vector<float> input = cv.inputTensor(renders(), h, w);
   const TorchNet tn(readOnnx(model));
-  EXPECT_LE(maxAbsDiff(cv.extract(renders()), tn.forward(input.data(), 36, h, w)), 1e-4);
+  const double diff = maxAbsDiff(cv.extract(renders()), tn.forward(input.data(), 36, h, w));
+  EXPECT_LE(diff, 1e-4);
+  std::cout << "[  NOTE    ] shipped default CNN: OpenCV DNN vs libtorch max abs diff " << diff << "\n";
 }
 
 TEST(CnnExport, ReaderRefusesOtherFiles) {
