@@ -1,6 +1,7 @@
 // `justask agent train|eval`: the EnvDrop base agent and the Just Ask asking agents.
 
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -56,6 +57,11 @@ void addAgentCommand(CLI::App& app) {
       World world = loadWorld(*w);
       train::TrainConfig config;
       if (!configFile->empty()) config = train::TrainConfig::fromJson(parseJson(readFile(*configFile), *configFile));
+      if (*resume && overrides->iterations < 0 && std::filesystem::exists(joinPath(*out, "config.json"))) {
+        // A resumed run ends where the original was going to, unless --iterations says otherwise.
+        const std::string stored = joinPath(*out, "config.json");
+        config.iterations = train::TrainConfig::fromJson(parseJson(readFile(stored), stored)).iterations;
+      }
       config = applyOverrides(config, *overrides);
       config.model.vocabSize = world.vocab.size();
       config.model.featureSize = world.world.features.dim();

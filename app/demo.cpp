@@ -1,6 +1,8 @@
 // `justask demo`: the main job on the embedded default, the procedural houses. Builds the
 // default dataset once (resumable, reused afterwards), plays a scripted episode through the
-// simulator, runs the baseline agents on the unseen houses and scores them.
+// simulator, runs the baseline agents on the unseen houses and scores them, renders views and
+// the asking snapshot, computes the default CNN's features, and runs the default agents (base,
+// MC, ASA) with the simulated oracle, a snapshot per question, the experiments and the report.
 
 #include <algorithm>
 #include <cstdio>
@@ -9,6 +11,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "demo_agents.h"
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
 #include "justask/features/precompute.h"
@@ -34,6 +37,7 @@ struct DemoOptions {
   uint64_t seed = 1;
   int houses = 30;
   int paths = 60;
+  bool retrain = false;
 };
 
 void runDemo(const DemoOptions& d) {
@@ -129,6 +133,13 @@ void runDemo(const DemoOptions& d) {
     }
   }
   // ---- end of the features step ----
+  DemoAgentOptions ao;
+  ao.dataset = data;
+  ao.out = d.out;
+  ao.unseenFeatures = joinPath(d.out, "features/default_cnn_unseen.h5");
+  ao.retrain = d.retrain;
+  ao.seed = d.seed;
+  runDemoAgents(ao);
   std::cout << "done: files under " << d.out << "\n";
 }
 
@@ -141,6 +152,7 @@ void addDemoCommand(CLI::App& app) {
   cmd->add_option("--seed", d->seed, "Seed of the dataset and the random agent")->capture_default_str();
   cmd->add_option("--houses", d->houses, "Houses in the dataset (a fifth unseen)")->capture_default_str();
   cmd->add_option("--paths", d->paths, "Paths per house")->capture_default_str();
+  cmd->add_flag("--retrain", d->retrain, "Train the default agents (base, ASA) instead of using assets/agents");
   cmd->callback([=] {
     if (d->houses < 3) throw InvalidArgument("--houses must be at least 3, got " + std::to_string(d->houses));
     runDemo(*d);

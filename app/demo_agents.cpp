@@ -8,6 +8,7 @@
 #include "justask/agent/model_io.h"
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
+#include "justask/core/json_util.h"
 #include "justask/features/precompute.h"
 #include "justask/navgraph/tokenizer.h"
 #include "justask/renderer/image.h"
@@ -99,7 +100,12 @@ void runDemoAgents(const DemoAgentOptions& o) {
   if (o.retrain) {
     std::cout << "== 6a. training the default agents (--retrain) -> " << agentsDir << "\n";
     fs::create_directories(agentsDir);
-    if (!fs::exists(vocabFile)) navgraph::buildVocab(trainTasks.allInstructions(), 5).save(vocabFile);
+    // The same vocabulary as the shipped agents' (rebuilt from the training split when absent).
+    const std::string shippedVocab = joinPath(shippedAgentsDir(), "procedural_vocab.txt");
+    if (!fs::exists(vocabFile)) {
+      if (fs::exists(shippedVocab)) fs::copy_file(shippedVocab, vocabFile);
+      else navgraph::buildVocab(trainTasks.allInstructions(), 5).save(vocabFile);
+    }
     const auto vocab = navgraph::Vocab::load(vocabFile);
     features::PrecomputeOptions fo;
     fo.dataset = o.dataset;
@@ -116,14 +122,12 @@ void runDemoAgents(const DemoAgentOptions& o) {
     data.valTasks = &valSeen;
     data.train = agent::prepareEpisodes(trainTasks, *world.graphs, vocab);
     data.val = agent::prepareEpisodes(valSeen, *world.graphs, vocab);
-    train::TrainConfig c;
+    // The shipped agents' training config (assets/agents/procedural_config.json).
+    const std::string configFile = joinPath(shippedAgentsDir(), "procedural_config.json");
+    train::TrainConfig c = train::TrainConfig::fromJson(parseJson(readFile(configFile), configFile));
     c.model.vocabSize = vocab.size();
     c.model.featureSize = all.dim();
-    c.model.hidden = 256;
-    c.model.wordEmbedding = 128;
     c.iterations = o.baseIterations;
-    c.evalEvery = 250;
-    c.learningRate = 5e-4;
     c.seed = o.seed;
     train::trainAgent(c, data, joinPath(o.out, "runs/base"), fs::exists(joinPath(o.out, "runs/base/checkpoint.pt")), "", true);
     fs::copy_file(joinPath(o.out, "runs/base/best.pt"), baseFile, fs::copy_options::overwrite_existing);

@@ -312,7 +312,9 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
         traj.path.push_back({c.id(), s.headingIndex * navgraph::kHeadingIncrement,
                              (s.elevationIndex - 1) * navgraph::kElevationIncrement});
         const double distAfter = g.distance(s.vp, e.goal());
-        reward = distAfter < distBefore ? 1.0f : (distAfter > distBefore ? -1.0f : 0.0f);
+        // A move that executes the oracle's answer earns no progress reward: the oracle made
+        // it (the question's value shows in what follows). STOP's terminal reward stays.
+        reward = !policyChoice ? 0.0f : distAfter < distBefore ? 1.0f : (distAfter > distBefore ? -1.0f : 0.0f);
         if (o.shaping) shaping = float((distBefore - distAfter) - g.distance(s.vp, nearestOnPath(g, e.path, from)));
         if (s.actions >= o.maxActions) {  // out of actions: bootstrapped with the critic (EnvDrop)
           s.ended = true;

@@ -207,7 +207,7 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
     }
     const json st = parseJson(agent::readString(*ckpt, "state"), ckptPath);
     config = TrainConfig::fromJson(st.at("config"));
-    config.iterations = std::max(config.iterations, configIn.iterations);
+    config.iterations = configIn.iterations;  // the caller decides where the resumed run ends
     config.maxMinutes = configIn.maxMinutes;
     setRngState(rng, st.at("rng").get<std::string>());
     startIter = st.at("iteration").get<int>();

@@ -63,7 +63,8 @@ struct TrainSummary {
 
 /// Trains into `outDir`: config.json, log.jsonl, log.csv, checkpoint.pt (resumable state),
 /// best.pt (the agent with the best validation SR), last.pt (the final agent).
-/// `resume`: continue from outDir/checkpoint.pt (the stored config is used; it must exist).
+/// `resume`: continue from outDir/checkpoint.pt (the stored config is used, except that the run
+/// ends at config.iterations and config.maxMinutes apply; the checkpoint must exist).
 /// `init`: an agent file whose weights start the run (e.g. ASA from a trained base agent).
 TrainSummary trainAgent(const TrainConfig& config, const TrainData& data, const std::string& outDir, bool resume,
                         const std::string& init = "", bool progress = true);
