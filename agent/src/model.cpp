@@ -112,11 +112,18 @@ EncodedInstructions EnvDropModelImpl::encode(const torch::Tensor& tokens, const 
 }
 
 namespace {
-// Feature dropout on the image part only (the trailing angle part is kept).
-torch::Tensor dropImage(torch::nn::Dropout& d, const torch::Tensor& x, int angleSize) {
+// Feature dropout on the image part only (the trailing angle part is kept). The view and
+// candidate features are inputs (no gradient), so the dropout is applied in place outside
+// autograd: nothing extra is kept for the backward pass.
+torch::Tensor dropImage(torch::nn::Dropout& d, torch::Tensor x, int angleSize) {
   const int64_t image = x.size(-1) - angleSize;
-  if (image <= 0 || !d->is_training()) return x;
-  return torch::cat({d(x.narrow(-1, 0, image)), x.narrow(-1, image, angleSize)}, -1);
+  const double p = d->options.p();
+  if (image <= 0 || !d->is_training() || p <= 0) return x;
+  if (x.requires_grad()) return torch::cat({d(x.narrow(-1, 0, image)), x.narrow(-1, image, angleSize)}, -1);
+  torch::NoGradGuard noGrad;
+  auto part = x.narrow(-1, 0, image);
+  part.mul_(torch::empty_like(part).bernoulli_(1.0 - p).div_(1.0 - p));
+  return x;
 }
 }  // namespace
 
