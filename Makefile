@@ -34,6 +34,10 @@ bench: build
 	fi
 	./$(BUILD)/app/justask bench render --json $(BUILD)/bench-render.json
 	./$(BUILD)/app/justask bench features --json $(BUILD)/bench-features.json
+	@if [ -d $(SHARED_DATA)/r2r ]; then \
+	  OPENBLAS_NUM_THREADS=1 ./$(BUILD)/app/justask bench train --graphs $(SHARED_DATA)/matterport/connectivity \
+	    --vocab $(SHARED_DATA)/r2r/train_vocab.txt --tasks $(SHARED_DATA)/r2r/R2R_train.json --json $(BUILD)/bench-train.json; \
+	fi
 
 format:
 	@clang-format -i $$(git ls-files '*.h' '*.cpp')
