@@ -204,7 +204,7 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
 
     // Teacher targets: the next viewpoint on the shortest path (STOP at the goal).
     std::vector<int> target(static_cast<size_t>(R), -100);
-    for (int r = 0; r < R; ++r) {
+    for (int r = 0; teacher && r < R; ++r) {
       const auto& s = st[size_t(rows[size_t(r)])];
       const EnvEpisode& e = *batch[size_t(rows[size_t(r)])];
       target[size_t(r)] = agent::Oracle::shortestAction(world.graphs->at(e.scan), s.vp, e.goal(), *cands[size_t(r)]);

@@ -12,12 +12,6 @@ TrainTiming timeTrainingIterations(const TrainConfig& config, const TrainData& d
   agent::EnvDropModel model(config.model);
   model->train();
   torch::optim::RMSprop optim(model->parameters(), torch::optim::RMSpropOptions(config.learningRate));
-  RolloutOptions teacher;
-  teacher.feedback = Feedback::Teacher;
-  teacher.maxActions = config.maxActions;
-  teacher.computeLoss = true;
-  RolloutOptions sample = teacher;
-  sample.feedback = Feedback::Sample;
   std::mt19937_64 rng(config.seed);
   TrainTiming t;
   Stopwatch clock;
@@ -27,15 +21,9 @@ TrainTiming timeTrainingIterations(const TrainConfig& config, const TrainData& d
     if (it == warmup) clock.reset();
     std::vector<const agent::EnvEpisode*> batch;
     for (int b = 0; b < config.batchSize; ++b) batch.push_back(&data.train[next++ % data.train.size()]);
-    optim.zero_grad();
-    const auto enc = encodeBatch(model, batch);
-    auto a = rollout(model, data.world, batch, enc, teacher, rng);
-    auto b = rollout(model, data.world, batch, enc, sample, rng);
-    (a.loss * config.mlWeight + b.loss).backward();
-    torch::nn::utils::clip_grad_norm_(model->parameters(), config.gradClip);
-    optim.step();
+    const auto step = trainIteration(model, optim, config, data.world, batch, rng);
     if (it >= warmup) {
-      for (const auto* r : {&a, &b}) {
+      for (const auto* r : {&step.teacher, &step.sample}) {
         for (const auto& tr : r->trajectories) steps += double(tr.path.size());
       }
     }

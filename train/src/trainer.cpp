@@ -180,6 +180,41 @@ const char* kCsvColumns[] = {"iteration", "ml_loss", "policy_loss", "critic_loss
 
 }  // namespace
 
+IterationResult trainIteration(agent::EnvDropModel& model, torch::optim::Optimizer& optim, const TrainConfig& config,
+                               const AgentWorld& world, const std::vector<const agent::EnvEpisode*>& batch,
+                               std::mt19937_64& rng) {
+  RolloutOptions teacherOpt;
+  teacherOpt.feedback = Feedback::Teacher;
+  teacherOpt.policy = config.policy;
+  teacherOpt.maxActions = config.maxActions;
+  teacherOpt.computeLoss = true;
+  RolloutOptions sampleOpt = teacherOpt;
+  sampleOpt.feedback = Feedback::Sample;
+  sampleOpt.askReward = config.askReward;
+  sampleOpt.shaping = config.policy == Policy::ASA && config.shaping;
+  sampleOpt.maxQuestions = config.maxQuestions;
+  sampleOpt.noise = config.noise;
+  sampleOpt.gamma = config.gamma;
+  sampleOpt.entropyWeight = config.entropyWeight;
+
+  optim.zero_grad();
+  IterationResult r;
+  torch::Tensor loss = torch::zeros({});
+  const auto enc = encodeBatch(model, batch);
+  if (config.mlWeight > 0) {
+    r.teacher = rollout(model, world, batch, enc, teacherOpt, rng);
+    loss = loss + r.teacher.loss * config.mlWeight;
+  }
+  if (config.reinforce) {
+    r.sample = rollout(model, world, batch, enc, sampleOpt, rng);
+    loss = loss + r.sample.loss;
+  }
+  loss.backward();
+  torch::nn::utils::clip_grad_norm_(model->parameters(), config.gradClip);
+  optim.step();
+  return r;
+}
+
 TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, const std::string& outDir, bool resume,
                         const std::string& init, bool progress) {
   if (data.train.empty()) throw InvalidArgument("training: no training episodes");
@@ -277,20 +312,6 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
   if (config.evalEpisodes > 0 && int(valEps.size()) > config.evalEpisodes) valEps.resize(size_t(config.evalEpisodes));
   const EvalOptions valOpt = validationOptions(config);
 
-  RolloutOptions teacherOpt;
-  teacherOpt.feedback = Feedback::Teacher;
-  teacherOpt.policy = config.policy;
-  teacherOpt.maxActions = config.maxActions;
-  teacherOpt.computeLoss = true;
-  RolloutOptions sampleOpt = teacherOpt;
-  sampleOpt.feedback = Feedback::Sample;
-  sampleOpt.askReward = config.askReward;
-  sampleOpt.shaping = config.policy == Policy::ASA && config.shaping;
-  sampleOpt.maxQuestions = config.maxQuestions;
-  sampleOpt.noise = config.noise;
-  sampleOpt.gamma = config.gamma;
-  sampleOpt.entropyWeight = config.entropyWeight;
-
   TrainSummary summary;
   Stopwatch clock;
   ProgressBar bar("train " + policyName(config.policy), size_t(config.iterations), progress);
@@ -302,21 +323,9 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
   for (; iter < config.iterations; ++iter) {
     if (config.maxMinutes > 0 && clock.seconds() > config.maxMinutes * 60) break;
     const auto batch = batchOf(data.train, config.seed, iter, config.batchSize, perm, permEpoch);
-    optim.zero_grad();
-    torch::Tensor loss = torch::zeros({});
-    RolloutResult t, s;
-    const auto enc = encodeBatch(model, batch);
-    if (config.mlWeight > 0) {
-      t = rollout(model, data.world, batch, enc, teacherOpt, rng);
-      loss = loss + t.loss * config.mlWeight;
-    }
-    if (config.reinforce) {
-      s = rollout(model, data.world, batch, enc, sampleOpt, rng);
-      loss = loss + s.loss;
-    }
-    loss.backward();
-    torch::nn::utils::clip_grad_norm_(model->parameters(), config.gradClip);
-    optim.step();
+    const auto step = trainIteration(model, optim, config, data.world, batch, rng);
+    const RolloutResult& t = step.teacher;
+    const RolloutResult& s = step.sample;
 
     const int done = iter + 1;
     json line = {{"iteration", done},          {"ml_loss", t.mlLoss},         {"policy_loss", s.policyLoss},

@@ -69,6 +69,19 @@ struct TrainSummary {
 TrainSummary trainAgent(const TrainConfig& config, const TrainData& data, const std::string& outDir, bool resume,
                         const std::string& init = "", bool progress = true);
 
+/// The two rollouts of one iteration.
+struct IterationResult {
+  RolloutResult teacher;  ///< empty when config.mlWeight is 0
+  RolloutResult sample;   ///< empty when config.reinforce is false
+};
+
+/// One training iteration on `batch` (what trainAgent runs each iteration): one encoding,
+/// the teacher rollout (weight mlWeight) and the sampled A2C rollout, backward, gradient
+/// clipping and the optimizer step.
+IterationResult trainIteration(agent::EnvDropModel& model, torch::optim::Optimizer& optim, const TrainConfig& config,
+                               const AgentWorld& world, const std::vector<const agent::EnvEpisode*>& batch,
+                               std::mt19937_64& rng);
+
 /// Validation options matching a training config (ASA validates as ASA, base as base).
 EvalOptions validationOptions(const TrainConfig& config);
 
