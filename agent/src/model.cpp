@@ -2,6 +2,13 @@
 
 #include "justask/core/error.h"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <vector>
+
 namespace justask::agent {
 
 namespace F = torch::nn::functional;
@@ -121,8 +128,39 @@ torch::Tensor dropImage(torch::nn::Dropout& d, torch::Tensor x, int angleSize) {
   if (image <= 0 || !d->is_training() || p <= 0) return x;
   if (x.requires_grad()) return torch::cat({d(x.narrow(-1, 0, image)), x.narrow(-1, image, angleSize)}, -1);
   torch::NoGradGuard noGrad;
-  auto part = x.narrow(-1, 0, image);
-  part.mul_(torch::empty_like(part).bernoulli_(1.0 - p).div_(1.0 - p));
+  if (x.scalar_type() != torch::kFloat || !x.is_contiguous()) {
+    auto part = x.narrow(-1, 0, image);
+    part.mul_(torch::empty_like(part).bernoulli_(1.0 - p).div_(1.0 - p));
+    return x;
+  }
+  // torch's bernoulli_ draws one Mersenne-Twister number per element, which was a quarter of
+  // a 2048-d training iteration. Here one 64-bit xorshift draw gives four 16-bit uniforms;
+  // the stream is seeded from torch's generator, so runs stay reproducible (and resumable).
+  const auto threshold = static_cast<int32_t>(std::lround(p * 65536.0));
+  const float scale = float(1.0 / (1.0 - p));
+  // xorshift64* (nonzero state) seeded from torch's generator.
+  uint64_t state = uint64_t(torch::randint(std::numeric_limits<int64_t>::max(), {1}, torch::kInt64).item<int64_t>()) | 1u;
+  const int64_t width = x.size(-1);
+  const int64_t rows = x.numel() / width;
+  const size_t lanes = size_t((image + 3) / 4 * 4);
+  std::vector<float> keep(lanes);  // 0 or 1/(1-p) per element of a row
+  float* data = x.data_ptr<float>();
+  for (int64_t r = 0; r < rows; ++r) {
+    float* m = keep.data();
+    for (size_t j = 0; j < lanes; j += 4) {
+      state ^= state >> 12;
+      state ^= state << 25;
+      state ^= state >> 27;
+      const uint64_t bits = state * 0x2545F4914F6CDD1DULL;
+      for (size_t i = 0; i < 4; ++i) {
+        const int32_t u = int32_t((bits >> (16 * i)) & 0xFFFFu);
+        // (u - threshold) is negative exactly when the element is dropped.
+        m[j + i] = scale * float(1 - int32_t(uint32_t(u - threshold) >> 31));
+      }
+    }
+    float* row = data + r * width;
+    for (int64_t k = 0; k < image; ++k) row[k] *= m[k];
+  }
   return x;
 }
 }  // namespace

@@ -95,16 +95,19 @@ int Oracle::answer(const NavGraph& graph, int vp, int goal, const CandidateList&
   if (noise_ <= 0 || cands.empty()) return sh;
   std::uniform_real_distribution<double> u(0.0, 1.0);
   if (u(rng) >= noise_) return sh;
-  auto theta = [&](int i) { return i == int(cands.size()) ? 0.0 : cands[size_t(i)].heading; };
-  const double t0 = theta(sh);
+  // A wrong answer is another direction, weighted by its angle to the right one. STOP has no
+  // direction: it is never the wrong answer to "which way?" (unless it is the only other action),
+  // and when STOP is right the wrong answer is a direction weighted by its angle to straight ahead.
+  const int n = int(cands.size());
+  const double t0 = sh == n ? 0.0 : cands[size_t(sh)].heading;
   std::vector<double> w;
   std::vector<int> idx;
-  for (int i = 0; i <= int(cands.size()); ++i) {
+  for (int i = 0; i < n; ++i) {
     if (i == sh) continue;
-    const double d = std::fabs(navgraph::wrapToPi(theta(i) - t0));
-    w.push_back(std::exp(-d));
+    w.push_back(std::exp(-std::fabs(navgraph::wrapToPi(cands[size_t(i)].heading - t0))));
     idx.push_back(i);
   }
+  if (idx.empty()) return n;  // the one move is right: the only wrong answer is STOP
   std::discrete_distribution<int> pick(w.begin(), w.end());
   return idx[size_t(pick(rng))];
 }

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -11,6 +12,7 @@
 #include "justask/agent/nav_env.h"
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
+#include "justask/navgraph/camera.h"
 #include "justask/train/evaluate.h"
 #include "justask/train/experiments.h"
 #include "justask/train/report.h"
@@ -135,7 +137,9 @@ TEST(AgentTraining, OracleWithFullNoiseNeverGivesTheShortestPathAction) {
   Fixture f(6);
   const agent::Oracle exact(0.0), noisy(1.0), half(0.5);
   std::mt19937_64 rng(7);
-  int checked = 0, halfDiffers = 0;
+  int checked = 0, halfDiffers = 0, nearerCount = 0;
+  double nearer = 0, uniform = 0;
+  int uniformCount = 0;
   for (const auto& e : f.episodes) {
     const auto& g = f.graphs->at(e.scan);
     for (int vp : e.path) {
@@ -143,12 +147,23 @@ TEST(AgentTraining, OracleWithFullNoiseNeverGivesTheShortestPathAction) {
         const auto& cl = f.world.candidates->get(e.scan, vp, h);
         const int sh = agent::Oracle::shortestAction(g, vp, e.goal(), cl);
         ASSERT_GE(sh, 0);
+        for (size_t i = 0; sh < int(cl.size()) && i < cl.size(); ++i) {
+          if (int(i) == sh) continue;
+          uniform += std::fabs(navgraph::wrapToPi(cl[i].heading - cl[size_t(sh)].heading));
+          ++uniformCount;
+        }
         EXPECT_EQ(exact.answer(g, vp, e.goal(), cl, rng), sh);
         for (int k = 0; k < 20; ++k) {
           const int a = noisy.answer(g, vp, e.goal(), cl, rng);
           EXPECT_NE(a, sh);
           EXPECT_GE(a, 0);
           EXPECT_LE(a, int(cl.size()));
+          // STOP is never the wrong answer to "which way?" unless it is the only other action.
+          if (sh < int(cl.size()) && cl.size() > 1) {
+            EXPECT_LT(a, int(cl.size()));
+            if (a < int(cl.size())) nearer += std::fabs(navgraph::wrapToPi(cl[size_t(a)].heading - cl[size_t(sh)].heading));
+            ++nearerCount;
+          }
           halfDiffers += half.answer(g, vp, e.goal(), cl, rng) != sh;
           ++checked;
         }
@@ -157,6 +172,9 @@ TEST(AgentTraining, OracleWithFullNoiseNeverGivesTheShortestPathAction) {
   }
   EXPECT_GT(checked, 100);
   EXPECT_NEAR(double(halfDiffers) / checked, 0.5, 0.08);
+  // softmax(-|angle|): wrong answers lie nearer the right direction than a uniform pick does.
+  ASSERT_GT(nearerCount, 50);
+  EXPECT_LT(nearer / nearerCount, 0.9 * uniform / uniformCount);
   EXPECT_NE(messageOf<InvalidArgument>([] { agent::Oracle bad(1.5); }), "no error");
 }
 

@@ -8,7 +8,7 @@ namespace justask::train {
 TrainTiming timeTrainingIterations(const TrainConfig& config, const TrainData& data, int warmup, int iterations) {
   if (data.train.empty()) throw InvalidArgument("bench train: no episodes");
   torch::manual_seed(config.seed);
-  if (config.threads > 0) torch::set_num_threads(config.threads);
+  setUpTrainingProcess(config);
   agent::EnvDropModel model(config.model);
   model->train();
   torch::optim::RMSprop optim(model->parameters(), torch::optim::RMSpropOptions(config.learningRate));

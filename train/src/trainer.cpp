@@ -4,10 +4,14 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <numeric>
 #include <sstream>
 
 #include <ATen/CPUGeneratorImpl.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "justask/agent/model_io.h"
 #include "justask/core/error.h"
@@ -215,6 +219,17 @@ IterationResult trainIteration(agent::EnvDropModel& model, torch::optim::Optimiz
   return r;
 }
 
+void setUpTrainingProcess(const TrainConfig& config) {
+  if (config.threads > 0) torch::set_num_threads(config.threads);
+#if defined(__GLIBC__)
+  // Serve the large tensors from the heap (32 MiB is glibc's cap) and never trim it, so
+  // memory freed after a backward pass is reused by the next iteration instead of being
+  // unmapped and faulted in again.
+  mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
+#endif
+}
+
 TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, const std::string& outDir, bool resume,
                         const std::string& init, bool progress) {
   if (data.train.empty()) throw InvalidArgument("training: no training episodes");
@@ -252,7 +267,7 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
   }
 
   torch::manual_seed(config.seed);
-  if (config.threads > 0) torch::set_num_threads(config.threads);
+  setUpTrainingProcess(config);
   agent::EnvDropModel model(config.model);
   torch::optim::RMSprop optim(model->parameters(), torch::optim::RMSpropOptions(config.learningRate));
 

@@ -55,8 +55,8 @@ class ViewFeatureTable {
 
 /// The Just Ask oracle: knows the agent's position and returns the next action on the
 /// shortest path to the goal; with probability `noise` (C) the answer is another action
-/// drawn from softmax_{i != sh}(-|theta_sh - theta_i|) (docs/FORMATS.md: STOP's angle is 0,
-/// the current heading).
+/// drawn from softmax_{i != sh}(-|theta_sh - theta_i|) over the other directions (STOP has no
+/// direction: docs/FORMATS.md).
 class Oracle {
  public:
   explicit Oracle(double noise = 0.0);

@@ -75,6 +75,11 @@ struct IterationResult {
   RolloutResult sample;   ///< empty when config.reinforce is false
 };
 
+/// Process settings for training: torch threads (`config.threads`) and, with glibc, an
+/// allocator that keeps freed memory (the per-step view tensors, 20 MB each at 2048-d, would
+/// otherwise come back as fresh zeroed pages every step).
+void setUpTrainingProcess(const TrainConfig& config);
+
 /// One training iteration on `batch` (what trainAgent runs each iteration): one encoding,
 /// the teacher rollout (weight mlWeight) and the sampled A2C rollout, backward, gradient
 /// clipping and the optimizer step.
