@@ -106,6 +106,8 @@ void addAgentCommand(CLI::App& app) {
     e->add_option("--seed", opts->seed, "Seed of the oracle's noise")->capture_default_str();
     e->add_option("--out", *out, "Write R2R trajectories (with ask events) here");
     e->add_option("--json", *json, "Write the summary and per-episode scores here");
+    auto logFile = std::make_shared<std::string>();
+    e->add_option("--log", *logFile, "Write the interaction log (JSON lines: states, questions, answers) here");
     e->callback([=] {
       World world = loadWorld(*w);
       auto loaded = agent::loadAgent(*agentFile);
@@ -126,6 +128,7 @@ void addAgentCommand(CLI::App& app) {
       std::printf("(%.1f s)\n", clock.seconds());
       if (!out->empty()) navgraph::writeTrajectories(*out, r.trajectories);
       if (!json->empty()) writeFileAtomic(*json, navgraph::scoresToJson(r.summary, r.scores));
+      if (!logFile->empty()) navgraph::writeInteractionLog(*logFile, train::interactionLog(r, ts, train::policyName(o.policy)));
     });
   }
 }

@@ -3,11 +3,13 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <set>
 
 #include "commands.h"
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
 #include "justask/navgraph/dataset.h"
+#include "justask/navgraph/exploration.h"
 #include "justask/navgraph/task_generator.h"
 #include "justask/scene/mesh_io.h"
 #include "justask/scene/ray_caster.h"
@@ -48,6 +50,54 @@ void addTasksCommand(CLI::App& app) {
     }
     set.save(*out);
     std::printf("wrote %zu paths, %zu instructions to %s\n", tasks.size(), instructions, out->c_str());
+  });
+
+  auto* split = cmd->add_subcommand("split", "Split a new environment's tasks into T_a (explored) and T_b (evaluated)");
+  auto in = std::make_shared<std::string>();
+  auto kind = std::make_shared<std::string>("disjoint");
+  auto outA = std::make_shared<std::string>();
+  auto outB = std::make_shared<std::string>();
+  auto seed = std::make_shared<uint64_t>(1);
+  split->add_option("--tasks", *in, "R2R task file of the new environment")->required();
+  split->add_option("--kind", *kind, "disjoint (T_a and T_b share no path) or random (instructions permuted)")
+      ->capture_default_str();
+  split->add_option("--seed", *seed, "Seed of the random split")->capture_default_str();
+  split->add_option("--out-a", *outA, "T_a: the first 1500 episodes (64% of smaller splits)")->required();
+  split->add_option("--out-b", *outB, "T_b: the rest")->required();
+  split->callback([=] {
+    const auto tasks = TaskSet::load(*in);
+    const auto [a, b] = splitTasks(tasks, parseSplitKind(*kind), *seed);
+    a.save(*outA);
+    b.save(*outB);
+    std::printf("%s split of %zu episodes: T_a %zu episodes (%zu paths) -> %s, T_b %zu episodes (%zu paths) -> %s\n",
+                kind->c_str(), tasks.episodes().size(), a.episodes().size(), a.tasks().size(), outA->c_str(),
+                b.episodes().size(), b.tasks().size(), outB->c_str());
+  });
+
+  auto* augment = cmd->add_subcommand("augment", "Training tasks from an interaction log: traversed paths with their instructions");
+  auto log = std::make_shared<std::string>();
+  auto graphs = std::make_shared<std::string>();
+  auto augOut = std::make_shared<std::string>();
+  auto size = std::make_shared<size_t>(0);
+  augment->add_option("--log", *log, "Interaction log (JSON lines, `agent explore` or a person's session)")->required();
+  augment->add_option("--graphs", *graphs, "Connectivity folder: every step is checked to be an edge");
+  augment->add_option("--size", *size, "Keep the first N usable episodes (0 = all)")->capture_default_str();
+  augment->add_option("--out", *augOut, "R2R task file to write")->required();
+  augment->callback([=] {
+    const auto records = readInteractionLog(*log);
+    std::unique_ptr<NavGraphSet> g;
+    if (!graphs->empty()) {
+      std::set<std::string> scans;
+      for (const auto& r : records) scans.insert(r.scan);
+      g = std::make_unique<NavGraphSet>(NavGraphSet::load(*graphs, {scans.begin(), scans.end()}));
+    }
+    const auto tasks = augmentedTasks(records, *size, g.get());
+    if (*size > 0 && tasks.episodes().size() < *size) {
+      throw InvalidArgument("--size " + std::to_string(*size) + ": the log " + *log + " has only " +
+                            std::to_string(tasks.episodes().size()) + " usable episodes");
+    }
+    tasks.save(*augOut);
+    std::printf("%zu of %zu logged episodes -> %s\n", tasks.episodes().size(), records.size(), augOut->c_str());
   });
 }
 

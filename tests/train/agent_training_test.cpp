@@ -100,6 +100,33 @@ TEST(AgentTraining, ImitationOverfitsAHandfulOfEpisodes) {
   EXPECT_TRUE(std::filesystem::exists(out + "/log.csv"));
 }
 
+TEST(AgentTraining, TeacherFollowsTheEpisodesOwnPathDetoursIncluded) {
+  JUSTASK_REQUIRE_SHARED_DATA();
+  Fixture f(3);
+  // A traversed trajectory with a detour (start, next, start, next, ..., goal), as human-guided
+  // exploration produces: imitation must follow it, not the shortest path.
+  std::vector<agent::EnvEpisode> eps = f.episodes;
+  for (auto& e : eps) {
+    std::vector<int> p = {e.path[0], e.path[1]};
+    p.insert(p.end(), e.path.begin(), e.path.end());
+    e.path = p;
+  }
+  TrainConfig c = f.tinyConfig();
+  agent::EnvDropModel model(c.model);
+  std::vector<const agent::EnvEpisode*> batch;
+  for (const auto& e : eps) batch.push_back(&e);
+  RolloutOptions o;
+  o.feedback = Feedback::Teacher;
+  std::mt19937_64 rng(1);
+  torch::NoGradGuard noGrad;
+  const auto r = rollout(model, f.world, batch, o, rng);
+  for (size_t i = 0; i < eps.size(); ++i) {
+    const auto& g = f.graphs->at(eps[i].scan);
+    ASSERT_EQ(r.trajectories[i].path.size(), eps[i].path.size());
+    for (size_t k = 0; k < eps[i].path.size(); ++k) EXPECT_EQ(r.trajectories[i].path[k].viewpoint, g.viewpoint(eps[i].path[k]).id);
+  }
+}
+
 TEST(AgentTraining, ModelConfusionAsksMoreAsEpsilonGrows) {
   JUSTASK_REQUIRE_SHARED_DATA();
   Fixture f(8);

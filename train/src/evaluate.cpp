@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "justask/core/error.h"
+
 namespace justask::train {
 
 EvalResult evaluateAgent(agent::EnvDropModel& model, const AgentWorld& world,
@@ -30,6 +32,28 @@ EvalResult evaluateAgent(agent::EnvDropModel& model, const AgentWorld& world,
   r.scores = ev.scoreAll(r.trajectories, /*requireAll=*/false);
   r.summary = navgraph::Evaluator::summarize(r.scores);
   return r;
+}
+
+std::vector<navgraph::InteractionRecord> interactionLog(const EvalResult& result, const navgraph::TaskSet& tasks,
+                                                        const std::string& policy) {
+  std::vector<navgraph::InteractionRecord> log;
+  for (size_t i = 0; i < result.trajectories.size(); ++i) {
+    const auto& t = result.trajectories[i];
+    const auto* e = tasks.find(t.instrId);
+    if (!e) throw InvalidArgument("interaction log: episode " + t.instrId + " is not in the tasks");
+    navgraph::InteractionRecord r;
+    r.instrId = t.instrId;
+    r.scan = tasks.task(*e).scan;
+    r.instruction = tasks.instruction(*e);
+    r.policy = policy;
+    r.states = t.path;
+    for (const auto& a : t.asks) {
+      r.questions.push_back({a.step, a.viewpoint, t.path[size_t(a.step)].heading, a.answer, -1, ""});
+    }
+    if (i < result.scores.size() && result.scores[i].instrId == t.instrId) r.reachedGoal = result.scores[i].success;
+    log.push_back(std::move(r));
+  }
+  return log;
 }
 
 }  // namespace justask::train

@@ -202,13 +202,25 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
     auto [next, logits] = model->step(action, views, candFeat, candMask, state, enc);
     state = next;
 
-    // Teacher targets: the next viewpoint on the shortest path (STOP at the goal).
+    // Teacher targets: the episode's own path (STOP at its end), which for R2R tasks is a
+    // shortest path and for augmented tasks the trajectory that was traversed; off the path,
+    // the next viewpoint on the shortest path to the goal.
     std::vector<int> target(static_cast<size_t>(R), -100);
     for (int r = 0; teacher && r < R; ++r) {
       const auto& s = st[size_t(rows[size_t(r)])];
       const EnvEpisode& e = *batch[size_t(rows[size_t(r)])];
-      target[size_t(r)] = agent::Oracle::shortestAction(world.graphs->at(e.scan), s.vp, e.goal(), *cands[size_t(r)]);
-      if (target[size_t(r)] < 0) target[size_t(r)] = -100;
+      const auto& cl = *cands[size_t(r)];
+      int& tr = target[size_t(r)];
+      tr = -1;
+      const size_t k = size_t(s.actions);
+      if (k < e.path.size() && e.path[k] == s.vp) {
+        if (k + 1 == e.path.size()) tr = int(cl.size());
+        for (size_t c = 0; tr < 0 && c < cl.size(); ++c) {
+          if (cl[c].viewpoint->index == e.path[k + 1]) tr = int(c);
+        }
+      }
+      if (tr < 0) tr = agent::Oracle::shortestAction(world.graphs->at(e.scan), s.vp, e.goal(), cl);
+      if (tr < 0) tr = -100;
     }
     if (teacher && o.computeLoss) {
       auto tt = torch::from_blob(target.data(), {R}, torch::kInt).to(torch::kInt64);

@@ -4,6 +4,7 @@
 
 #include <vector>
 
+#include "justask/navgraph/exploration.h"
 #include "justask/navgraph/metrics.h"
 #include "justask/train/rollout.h"
 
@@ -29,5 +30,10 @@ struct EvalResult {
 EvalResult evaluateAgent(agent::EnvDropModel& model, const AgentWorld& world,
                          const std::vector<agent::EnvEpisode>& episodes, const navgraph::TaskSet& tasks,
                          const EvalOptions& options);
+
+/// The run as an interaction log (one record per episode, with whether it reached the goal),
+/// e.g. an ASA agent exploring T_a with the oracle: the input of `tasks augment`.
+std::vector<navgraph::InteractionRecord> interactionLog(const EvalResult& result, const navgraph::TaskSet& tasks,
+                                                        const std::string& policy);
 
 }  // namespace justask::train
