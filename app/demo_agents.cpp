@@ -31,55 +31,43 @@ std::string shippedAgentsDir() {
 
 namespace {
 
-// The question log of one policy's run: one JSON line per episode that asked (docs/FORMATS.md).
+// The interaction log of one policy's run on the first `episodes` episodes, with a snapshot
+// of every question (docs/FORMATS.md, "Exploration").
 void writeSnapshots(const std::string& dataset, const std::string& dir, const std::string& policy,
-                    const train::AgentWorld& world, const navgraph::TaskSet& tasks,
-                    const std::vector<navgraph::Trajectory>& trajs, int episodes, json& log) {
+                    const train::AgentWorld& world, const navgraph::TaskSet& tasks, const train::EvalResult& run,
+                    std::vector<navgraph::InteractionRecord>& log) {
   auto r = renderer::createRenderer(renderer::BackendRequest{renderer::Backend::Embree});
   std::map<std::string, std::shared_ptr<const scene::Scene>> scenes;
   renderer::RenderSettings s;
   int written = 0;
-  for (int e = 0; e < std::min<int>(episodes, int(trajs.size())); ++e) {
-    const auto& t = trajs[size_t(e)];
-    if (t.asks.empty()) continue;
-    const auto* ep = tasks.find(t.instrId);
-    const auto& task = tasks.task(*ep);
-    const int scan = world.graphs->index(task.scan);
+  for (auto& rec : train::interactionLog(run, tasks, policy)) {
+    const int scan = world.graphs->index(rec.scan);
     const auto& g = world.graphs->at(scan);
-    auto& mesh = scenes[task.scan];
-    if (!mesh) mesh = scene::loadScene(joinPath(dataset, "scans/" + task.scan + "/" + task.scan + ".glb"));
-    json entry = {{"instr_id", t.instrId}, {"policy", policy}, {"instruction", tasks.instruction(*ep)},
-                  {"scan", task.scan},     {"questions", json::array()}};
-    for (size_t q = 0; q < t.asks.size(); ++q) {
-      const auto& a = t.asks[q];
-      const auto& pt = t.path[size_t(a.step)];
+    auto& mesh = scenes[rec.scan];
+    for (size_t q = 0; q < rec.questions.size(); ++q) {
+      auto& a = rec.questions[q];
+      if (!mesh) mesh = scene::loadScene(joinPath(dataset, "scans/" + rec.scan + "/" + rec.scan + ".glb"));
       const int vp = g.index(a.viewpoint);
       const auto& v = g.viewpoint(vp);
-      const int headingIndex = int(std::lround(pt.heading / (M_PI / 6))) % 12;
+      const int headingIndex = int(std::lround(a.heading / (M_PI / 6))) % 12;
       std::vector<renderer::SnapshotCandidate> cands;
-      int answerLabel = 0;
+      a.answerLabel = 0;
       const auto& cl = world.candidates->get(scan, vp, (headingIndex + 12) % 12);
       for (size_t k = 0; k < cl.size(); ++k) {
         const auto* c = cl[k].viewpoint;
         cands.push_back({int(k) + 1, c->position.x, c->position.y, c->floorHeight(), c->id});
-        if (c->id == a.answer) answerLabel = int(k) + 1;
+        if (c->id == a.answer) a.answerLabel = int(k) + 1;
       }
-      const renderer::CameraPose pose{v.position.x, v.position.y, v.position.z, pt.heading, 0.0};
+      const renderer::CameraPose pose{v.position.x, v.position.y, v.position.z, a.heading, 0.0};
       const auto img = renderer::makeSnapshot(*r, mesh, pose, s, cands);
-      const std::string file = policy + "/" + t.instrId + "_q" + std::to_string(q) + ".png";
-      renderer::writeImage(joinPath(dir, file), img);
+      a.snapshot = policy + "/" + rec.instrId + "_q" + std::to_string(q) + ".png";
+      renderer::writeImage(joinPath(dir, a.snapshot), img);
       ++written;
-      entry["questions"].push_back({{"step", a.step},
-                                    {"viewpoint", a.viewpoint},
-                                    {"heading", pt.heading},
-                                    {"snapshot", file},
-                                    {"answer", a.answer},
-                                    {"answer_label", answerLabel}});
     }
-    log.push_back(entry);
+    log.push_back(std::move(rec));
   }
-  std::printf("   %s: %d snapshots (questions of the first %d episodes) -> %s/%s/\n", policy.c_str(), written, episodes,
-              dir.c_str(), policy.c_str());
+  std::printf("   %s: %d snapshots (questions of the first %zu episodes) -> %s/%s/\n", policy.c_str(), written,
+              run.trajectories.size(), dir.c_str(), policy.c_str());
 }
 
 }  // namespace
@@ -182,7 +170,7 @@ void runDemoAgents(const DemoAgentOptions& o) {
 
   std::cout << "== 7. the snapshots a person sees when the agent asks\n";
   const std::string snapDir = joinPath(o.out, "snapshots");
-  json log = json::array();
+  std::vector<navgraph::InteractionRecord> log;
   for (auto [policy, model] : {std::pair<train::Policy, agent::EnvDropModel*>{train::Policy::MC, &base.model},
                                {train::Policy::ASA, &asa.model}}) {
     train::EvalOptions eo;
@@ -191,11 +179,9 @@ void runDemoAgents(const DemoAgentOptions& o) {
     std::vector<agent::EnvEpisode> first(eps.begin(), eps.begin() + std::min<size_t>(eps.size(), size_t(o.snapshotEpisodes)));
     const auto r = train::evaluateAgent(*model, world, first, unseen, eo);
     navgraph::writeTrajectories(joinPath(o.out, "trajectories/" + train::policyName(policy) + "_agent.json"), r.trajectories);
-    writeSnapshots(o.dataset, snapDir, train::policyName(policy), world, unseen, r.trajectories, o.snapshotEpisodes, log);
+    writeSnapshots(o.dataset, snapDir, train::policyName(policy), world, unseen, r, log);
   }
-  std::string lines;
-  for (const auto& e : log) lines += e.dump() + "\n";
-  writeFileAtomic(joinPath(snapDir, "questions.jsonl"), lines);
+  navgraph::writeInteractionLog(joinPath(snapDir, "interactions.jsonl"), log);
 
   std::cout << "== 8. report\n";
   const std::string html = joinPath(o.out, "report.html");

@@ -5,6 +5,7 @@
 #include <numeric>
 #include <random>
 #include <sstream>
+#include <unordered_map>
 
 #include <nlohmann/json.hpp>
 
@@ -166,11 +167,13 @@ void writeInteractionLog(const std::string& path, const std::vector<InteractionR
 TaskSet augmentedTasks(const std::vector<InteractionRecord>& log, size_t limit, const NavGraphSet* graphs) {
   TaskSet out;
   size_t n = 0;
+  std::unordered_map<std::string, int> seen;
   for (const auto& r : log) {
     if (limit > 0 && n >= limit) break;
     if (r.reachedGoal && !*r.reachedGoal) continue;
     R2RTask t;
-    t.pathId = r.instrId;
+    const int repeat = seen[r.instrId]++;  // an episode logged again (another policy or person)
+    t.pathId = repeat == 0 ? r.instrId : r.instrId + "_r" + std::to_string(repeat);
     t.scan = r.scan;
     t.heading = r.states.front().heading;
     for (const auto& s : r.states) {

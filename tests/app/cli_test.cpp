@@ -5,6 +5,7 @@
 
 #include "justask/core/file_util.h"
 #include "justask/features/feature_store.h"
+#include "justask/navgraph/exploration.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -348,6 +349,31 @@ TEST_F(Cli, DemoRunsAndShortestSucceeds) {
   EXPECT_TRUE(fs::is_regular_file(fs::path(out) / "results" / "shortest.json"));
   EXPECT_TRUE(fs::is_regular_file(fs::path(out) / "dataset" / "connectivity" / "scans.txt"));
   EXPECT_TRUE(fs::is_regular_file(fs::path(out) / "dataset" / "tasks" / "R2R_val_unseen.json"));
+  // The interaction log: every question has its snapshot, and the log feeds `tasks augment`
+  // and `tasks split` works on the unseen tasks (human-guided exploration's data).
+  const fs::path log = fs::path(out) / "snapshots" / "interactions.jsonl";
+  const auto records = justask::navgraph::readInteractionLog(log.string());
+  ASSERT_FALSE(records.empty());
+  size_t questions = 0;
+  for (const auto& rec : records) {
+    for (const auto& q : rec.questions) {
+      ++questions;
+      EXPECT_TRUE(fs::is_regular_file(log.parent_path() / q.snapshot)) << q.snapshot;
+      EXPECT_GE(q.answerLabel, 0);
+    }
+  }
+  EXPECT_GT(questions, 0u);
+  const std::string aug = (dir_ / "aug.json").string();
+  RunResult a = run({"tasks", "augment", "--log", log.string(), "--graphs", out + "/dataset/connectivity", "--out", aug});
+  ASSERT_EQ(a.code, 0) << a.describe();
+  EXPECT_FALSE(justask::navgraph::TaskSet::load(aug).tasks().empty());
+  a = run({"tasks", "split", "--tasks", out + "/dataset/tasks/R2R_val_unseen.json", "--out-a", (dir_ / "ta.json").string(),
+           "--out-b", (dir_ / "tb.json").string()});
+  ASSERT_EQ(a.code, 0) << a.describe();
+  EXPECT_NE(a.out.find("disjoint split"), std::string::npos) << a.describe();
+  a = run({"tasks", "augment", "--log", log.string(), "--size", "100000", "--out", aug});
+  EXPECT_NE(a.code, 0);
+  EXPECT_NE(a.err.find("--size"), std::string::npos) << a.describe();
 }
 
 TEST_F(Cli, FeaturesConvertRoundTrip) {

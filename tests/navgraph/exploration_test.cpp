@@ -132,6 +132,9 @@ TEST(Exploration, AugmentedTasksAreTheTraversedPaths) {
   EXPECT_NE(tasks.find("1_0_0"), nullptr);
   EXPECT_EQ(tasks.tasks()[1].pathId, "4_0");
   EXPECT_EQ(augmentedTasks(log, 1).tasks().size(), 1u);
+  const auto twice = augmentedTasks({log[0], log[0]});
+  ASSERT_EQ(twice.tasks().size(), 2u);
+  EXPECT_EQ(twice.tasks()[1].pathId, "1_0_r1");
 }
 
 TEST(Exploration, AugmentedTasksRefuseStepsOffTheGraph) {

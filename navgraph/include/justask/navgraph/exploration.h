@@ -60,7 +60,8 @@ void writeInteractionLog(const std::string& path, const std::vector<InteractionR
 /// repeats removed: a question keeps the position) with its instruction, in log order, at
 /// most `limit` of them (0 = all). Episodes known not to reach the goal, or that never
 /// move, are left out. With `graphs`, every step must be an edge of the scan's graph
-/// (FormatError naming the episode). Path ids are `<instr_id>` (episodes `<instr_id>_0`).
+/// (FormatError naming the episode). Path ids are `<instr_id>` (episodes `<instr_id>_0`); an
+/// episode logged again (e.g. by another policy) gets `<instr_id>_r<k>`.
 TaskSet augmentedTasks(const std::vector<InteractionRecord>& log, size_t limit = 0,
                        const NavGraphSet* graphs = nullptr);
 
