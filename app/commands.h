@@ -31,6 +31,8 @@ void addDemoCommand(CLI::App& app);
 void addAgentCommand(CLI::App& app);
 /// `experiment mc|asa|noise`.
 void addExperimentCommand(CLI::App& app);
+/// `speaker train|eval|describe`.
+void addSpeakerCommand(CLI::App& app);
 /// `report RESULTS -o report.html`.
 void addReportCommand(CLI::App& app);
 

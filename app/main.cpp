@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   justask::app::addBenchCommand(app);
   justask::app::addAgentCommand(app);
   justask::app::addExperimentCommand(app);
+  justask::app::addSpeakerCommand(app);
   justask::app::addReportCommand(app);
   justask::app::addDemoCommand(app);
   try {

@@ -15,6 +15,7 @@ add_executable(justask_tests
   navgraph/graph_builder_test.cpp
   navgraph/task_generator_test.cpp
   navgraph/exploration_test.cpp
+  navgraph/bleu_test.cpp
   scene/loader_test.cpp
   scene/procedural_test.cpp
   scene/furniture_export_test.cpp

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 
 #include "justask/core/error.h"
 #include "justask/core/json_util.h"
@@ -34,32 +35,46 @@ void saveArchiveAtomic(torch::serialize::OutputArchive& ar, const std::string& p
   if (ec) throw IoError("cannot rename " + tmp + " to " + path + ": " + ec.message());
 }
 
-void saveAgent(const std::string& path, EnvDropModel& model, nlohmann::json meta) {
-  meta["model"] = model->config().toJson();
-  meta["format"] = "justask-agent-1";
+void saveModuleFile(const std::string& path, torch::nn::Module& module, const nlohmann::json& meta) {
   torch::serialize::OutputArchive ar;
   torch::serialize::OutputArchive weights;
-  model->save(weights);
+  module.save(weights);
   ar.write("weights", weights);
   writeString(ar, "meta", meta.dump());
   saveArchiveAtomic(ar, path);
 }
 
-LoadedAgent loadAgent(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw IoError("agent file not found: " + path);
-  LoadedAgent out;
+nlohmann::json loadModuleFile(const std::string& path, const std::string& what,
+                              const std::function<torch::nn::Module&(const nlohmann::json& meta)>& make) {
+  if (!std::filesystem::exists(path)) throw IoError(what + " file not found: " + path);
+  nlohmann::json meta;
   try {
     torch::serialize::InputArchive ar;
     ar.load_from(path);
-    out.meta = parseJson(readString(ar, "meta"), path);
-    if (!out.meta.contains("model")) throw FormatError(path, "header", "no 'model' key");
-    out.model = EnvDropModel(ModelConfig::fromJson(out.meta["model"]));
+    meta = parseJson(readString(ar, "meta"), path);
+    if (!meta.contains("model")) throw FormatError(path, "header", "no 'model' key");
+    torch::nn::Module& m = make(meta);
     torch::serialize::InputArchive weights;
     ar.read("weights", weights);
-    out.model->load(weights);
+    m.load(weights);
   } catch (const c10::Error& e) {
-    throw FormatError(path, "archive", std::string("not a justask agent file (") + e.what_without_backtrace() + ")");
+    throw FormatError(path, "archive", "not a justask " + what + " file (" + e.what_without_backtrace() + ")");
   }
+  return meta;
+}
+
+void saveAgent(const std::string& path, EnvDropModel& model, nlohmann::json meta) {
+  meta["model"] = model->config().toJson();
+  meta["format"] = "justask-agent-1";
+  saveModuleFile(path, *model, meta);
+}
+
+LoadedAgent loadAgent(const std::string& path) {
+  LoadedAgent out;
+  out.meta = loadModuleFile(path, "agent", [&](const nlohmann::json& meta) -> torch::nn::Module& {
+    out.model = EnvDropModel(ModelConfig::fromJson(meta["model"]));
+    return *out.model;
+  });
   return out;
 }
 

@@ -16,6 +16,7 @@
 #include "justask/train/evaluate.h"
 #include "justask/train/experiments.h"
 #include "justask/train/report.h"
+#include "justask/train/speaker_trainer.h"
 #include "justask/train/trainer.h"
 #include "test_util.h"
 
@@ -319,6 +320,47 @@ TEST(AgentTraining, AgentFileErrorsNameTheFile) {
   justask::writeFileAtomic(bad, "not an archive");
   EXPECT_NE(messageOf<FormatError>([&] { agent::loadAgent(bad); }).find(bad), std::string::npos);
   EXPECT_NE(messageOf<IoError>([&] { agent::loadAgent(dir + "/missing.pt"); }).find("missing.pt"), std::string::npos);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Speaker, TinySpeakerLearnsItsPathsAndRoundTrips) {
+  JUSTASK_REQUIRE_SHARED_DATA();
+  Fixture f(4);
+  train::SpeakerTrainOptions o;
+  o.model.hidden = 64;
+  o.model.wordEmbedding = 32;
+  o.model.dropout = 0;
+  o.batchSize = int(f.episodes.size());
+  o.learningRate = 1e-2;
+  o.iterations = 300;
+  o.evalEvery = 100;
+  o.threads = 1;
+  const std::string out = freshDir("speaker_tiny");
+  agent::SpeakerConfig untrainedConfig = o.model;
+  untrainedConfig.vocabSize = f.vocab.size();
+  untrainedConfig.featureSize = 0;
+  agent::Speaker untrained(untrainedConfig);
+  const double before = train::speakerBleu(untrained, f.world, f.tasks, f.vocab);
+  const auto s = train::trainSpeaker(o, f.world, f.episodes, &f.tasks, f.vocab, out, false);
+  EXPECT_EQ(s.iterations, 300);
+  EXPECT_LT(before, 0.1);
+  EXPECT_GT(s.bestBleu, 0.5);  // it has memorised the instructions of its 4 paths
+  auto loaded = agent::loadSpeaker(out + "/best.pt");
+  EXPECT_NEAR(train::speakerBleu(loaded.speaker, f.world, f.tasks, f.vocab), s.bestBleu, 1e-9);
+  const auto words = train::describePaths(loaded.speaker, f.world, f.tasks, f.vocab);
+  ASSERT_EQ(words.size(), f.tasks.tasks().size());
+  EXPECT_FALSE(words[0].empty());
+  agent::EnvDropModel notASpeaker(f.tinyConfig().model);
+  agent::saveAgent(out + "/agent.pt", notASpeaker, {});
+  EXPECT_NE(messageOf<FormatError>([&] { agent::loadSpeaker(out + "/agent.pt"); }).find("agent.pt"), std::string::npos);
+  // A path step that is not a navigable move is refused, naming the path.
+  train::SpeakerPath bad{f.episodes[0].scan, {f.episodes[0].path.front(), f.episodes[0].path.back()}, 0.0, "bad-path"};
+  if (f.episodes[0].path.size() > 3) {
+    EXPECT_NE(messageOf<InvalidArgument>([&] { train::speakerInputs(f.world, {&bad}); }).find("bad-path"), std::string::npos);
+  }
 }
 
 }  // namespace

@@ -45,11 +45,6 @@ struct EpState {
   int forced = -1;  // candidate index the next step must execute (after an ASA question)
 };
 
-int nearestHeadingIndex(double heading) {
-  const double h = std::fmod(std::fmod(heading, 2 * navgraph::kPi) + 2 * navgraph::kPi, 2 * navgraph::kPi);
-  return int(std::lround(h / navgraph::kHeadingIncrement)) % navgraph::kHeadingCount;
-}
-
 // The ground-truth viewpoint nearest `vp`.
 int nearestOnPath(const NavGraph& g, const std::vector<int>& path, int vp) {
   int best = path.front();
@@ -77,6 +72,30 @@ agent::EncodedInstructions encodeBatch(agent::EnvDropModel& model, const std::ve
     lp[i] = batch[size_t(i)]->length;
   }
   return model->encode(tokens, lengths);
+}
+
+int nearestHeadingIndex(double heading) {
+  const double h = std::fmod(std::fmod(heading, 2 * navgraph::kPi) + 2 * navgraph::kPi, 2 * navgraph::kPi);
+  return int(std::lround(h / navgraph::kHeadingIncrement)) % navgraph::kHeadingCount;
+}
+
+void fillViewFeatures(const AgentWorld& world, int scan, int vp, int headingIndex, float* out) {
+  const int D = world.features.dim(), A = agent::kAngleFeatureSize, F = D + A;
+  const float* img = D > 0 ? world.features.get(scan, vp) : nullptr;
+  const auto& angles = agent::viewAngleFeatures(headingIndex);
+  for (int v = 0; v < 36; ++v) {
+    if (D > 0) std::copy(img + int64_t(v) * D, img + int64_t(v + 1) * D, out + int64_t(v) * F);
+    std::copy(angles.begin() + v * A, angles.begin() + (v + 1) * A, out + int64_t(v) * F + D);
+  }
+}
+
+void fillCandidateFeature(const AgentWorld& world, int scan, int vp, const navgraph::CandidateView& c, float* out) {
+  const int D = world.features.dim();
+  if (D > 0) {
+    const float* img = world.features.get(scan, vp);
+    std::copy(img + int64_t(c.viewIndex) * D, img + int64_t(c.viewIndex + 1) * D, out);
+  }
+  agent::angleFeature(c.heading, c.elevation, out + D);
 }
 
 RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
@@ -176,18 +195,11 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
     for (int r = 0; r < R; ++r) {
       const auto& s = st[size_t(rows[size_t(r)])];
       const EnvEpisode& e = *batch[size_t(rows[size_t(r)])];
-      const float* img = D > 0 ? world.features.get(e.scan, s.vp) : nullptr;
-      const auto& angles = agent::viewAngleFeatures(s.headingIndex);
-      float* vrow = vptr + int64_t(r) * 36 * F;
-      for (int v = 0; v < 36; ++v) {
-        if (D > 0) std::copy(img + int64_t(v) * D, img + int64_t(v + 1) * D, vrow + int64_t(v) * F);
-        std::copy(angles.begin() + v * A, angles.begin() + (v + 1) * A, vrow + int64_t(v) * F + D);
-      }
+      fillViewFeatures(world, e.scan, s.vp, s.headingIndex, vptr + int64_t(r) * 36 * F);
       const auto& cl = *cands[size_t(r)];
       float* crow = cptr + int64_t(r) * K * F;
       for (size_t k = 0; k < cl.size(); ++k) {
-        if (D > 0) std::copy(img + int64_t(cl[k].viewIndex) * D, img + int64_t(cl[k].viewIndex + 1) * D, crow + int64_t(k) * F);
-        agent::angleFeature(cl[k].heading, cl[k].elevation, crow + int64_t(k) * F + D);
+        fillCandidateFeature(world, e.scan, s.vp, cl[k], crow + int64_t(k) * F);
         mptr[int64_t(r) * K + int64_t(k)] = false;
       }
       mptr[int64_t(r) * K + int64_t(cl.size())] = false;  // STOP: zeros

@@ -56,6 +56,14 @@ struct RolloutResult {
   std::vector<navgraph::Trajectory> trajectories;
 };
 
+/// The heading index (0..11, 30 degrees each) nearest a heading in radians.
+int nearestHeadingIndex(double heading);
+/// The 36 view features [36, D + 128] of `vp` seen with heading index `headingIndex`: the
+/// image features (none when blind) and the angle features relative to that heading.
+void fillViewFeatures(const AgentWorld& world, int scan, int vp, int headingIndex, float* out);
+/// The feature [D + 128] of candidate `c` of `vp`: the image feature of its view and its angle.
+void fillCandidateFeature(const AgentWorld& world, int scan, int vp, const navgraph::CandidateView& c, float* out);
+
 /// Encodes the instructions of `batch`.
 agent::EncodedInstructions encodeBatch(agent::EnvDropModel& model, const std::vector<const agent::EnvEpisode*>& batch);
 
