@@ -79,7 +79,7 @@ void addTasksCommand(CLI::App& app) {
   auto graphs = std::make_shared<std::string>();
   auto augOut = std::make_shared<std::string>();
   auto size = std::make_shared<size_t>(0);
-  augment->add_option("--log", *log, "Interaction log (JSON lines, `agent explore` or a person's session)")->required();
+  augment->add_option("--log", *log, "Interaction log (JSON lines: `agent eval --log`, or a person's session)")->required();
   augment->add_option("--graphs", *graphs, "Connectivity folder: every step is checked to be an edge");
   augment->add_option("--size", *size, "Keep the first N usable episodes (0 = all)")->capture_default_str();
   augment->add_option("--out", *augOut, "R2R task file to write")->required();

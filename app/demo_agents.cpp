@@ -49,10 +49,9 @@ void writeSnapshots(const std::string& dataset, const std::string& dir, const st
       if (!mesh) mesh = scene::loadScene(joinPath(dataset, "scans/" + rec.scan + "/" + rec.scan + ".glb"));
       const int vp = g.index(a.viewpoint);
       const auto& v = g.viewpoint(vp);
-      const int headingIndex = int(std::lround(a.heading / (M_PI / 6))) % 12;
       std::vector<renderer::SnapshotCandidate> cands;
       a.answerLabel = 0;
-      const auto& cl = world.candidates->get(scan, vp, (headingIndex + 12) % 12);
+      const auto& cl = world.candidates->get(scan, vp, train::nearestHeadingIndex(a.heading));
       for (size_t k = 0; k < cl.size(); ++k) {
         const auto* c = cl[k].viewpoint;
         cands.push_back({int(k) + 1, c->position.x, c->position.y, c->floorHeight(), c->id});
