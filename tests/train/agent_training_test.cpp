@@ -356,6 +356,10 @@ TEST(Speaker, TinySpeakerLearnsItsPathsAndRoundTrips) {
   agent::EnvDropModel notASpeaker(f.tinyConfig().model);
   agent::saveAgent(out + "/agent.pt", notASpeaker, {});
   EXPECT_NE(messageOf<FormatError>([&] { agent::loadSpeaker(out + "/agent.pt"); }).find("agent.pt"), std::string::npos);
+  EXPECT_NE(messageOf<InvalidArgument>([] { agent::SpeakerConfig::fromJson({{"hiden", 64}}); }).find("'hiden'"),
+            std::string::npos);
+  EXPECT_NE(messageOf<InvalidArgument>([] { agent::SpeakerConfig::fromJson({{"dropout", 1.5}}); }).find("'dropout'"),
+            std::string::npos);
   // A path step that is not a navigable move is refused, naming the path.
   train::SpeakerPath bad{f.episodes[0].scan, {f.episodes[0].path.front(), f.episodes[0].path.back()}, 0.0, "bad-path"};
   if (f.episodes[0].path.size() > 3) {
