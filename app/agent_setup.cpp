@@ -68,4 +68,15 @@ train::TrainConfig applyOverrides(train::TrainConfig c, const TrainOverrides& o)
   return train::TrainConfig::fromJson(j, c);
 }
 
+agent::LoadedSpeaker loadMatchingSpeaker(const std::string& file, const World& w) {
+  auto s = agent::loadSpeaker(file);
+  const auto& c = s.speaker->config();
+  if (c.vocabSize != w.vocab.size() || c.featureSize != w.world.features.dim()) {
+    throw InvalidArgument("speaker " + file + " was trained with vocabulary size " + std::to_string(c.vocabSize) +
+                          " and feature size " + std::to_string(c.featureSize) + ", but --vocab gives " +
+                          std::to_string(w.vocab.size()) + " and the features " + std::to_string(w.world.features.dim()));
+  }
+  return s;
+}
+
 }  // namespace justask::app

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "justask/agent/model_io.h"
+#include "justask/agent/speaker.h"
 #include "justask/features/feature_store.h"
 #include "justask/navgraph/tokenizer.h"
 #include "justask/train/trainer.h"
@@ -29,6 +30,8 @@ void addWorldOptions(CLI::App* cmd, WorldOptions& o);
 World loadWorld(const WorldOptions& o);
 /// Refuses an agent whose vocabulary size or feature size differs from the world's.
 void checkAgentMatches(const agent::LoadedAgent& a, const World& w, const std::string& file);
+/// Loads a speaker file; refuses one whose vocabulary or feature size differs from the world's.
+agent::LoadedSpeaker loadMatchingSpeaker(const std::string& file, const World& w);
 
 /// Training flags that override the JSON config when given.
 struct TrainOverrides {

@@ -1,5 +1,6 @@
 // `justask tasks generate` and `justask dataset generate`.
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -98,6 +99,66 @@ void addTasksCommand(CLI::App& app) {
     }
     tasks.save(*augOut);
     std::printf("%zu of %zu logged episodes -> %s\n", tasks.episodes().size(), records.size(), augOut->c_str());
+  });
+
+  auto* sample = cmd->add_subcommand("sample", "Pre-exploration paths: new shortest paths in a new environment's scans");
+  auto sGraphs = std::make_shared<std::string>();
+  auto scansFrom = std::make_shared<std::string>();
+  auto excludeFiles = std::make_shared<std::vector<std::string>>();
+  auto sOut = std::make_shared<std::string>();
+  auto so = std::make_shared<PathSampleOptions>();
+  sample->add_option("--graphs", *sGraphs, "Connectivity folder")->required();
+  sample->add_option("--scans-from", *scansFrom, "R2R task file whose scans are the new environment")->required();
+  sample->add_option("--exclude", *excludeFiles, "R2R task files whose paths are never sampled (the evaluation tasks)");
+  sample->add_option("--count", so->count, "Paths to sample, taken from the scans in turn")->required();
+  sample->add_option("--seed", so->seed, "Seed")->capture_default_str();
+  sample->add_option("--out", *sOut, "R2R task file to write (no instructions: `speaker describe` adds them)")->required();
+  sample->callback([=] {
+    std::vector<std::string> scans;
+    const TaskSet from = TaskSet::load(*scansFrom);
+    for (const auto& t : from.tasks()) {
+      if (std::find(scans.begin(), scans.end(), t.scan) == scans.end()) scans.push_back(t.scan);
+    }
+    const auto graphs = NavGraphSet::load(*sGraphs, scans);
+    TaskSet excluded;
+    for (const auto& f : *excludeFiles) {
+      const TaskSet ex = TaskSet::load(f, &graphs);
+      for (const auto& t : ex.tasks()) excluded.add(t);
+    }
+    const auto paths = samplePaths(graphs, scans, *so, excluded);
+    paths.save(*sOut);
+    std::printf("%zu paths in %zu scans (none of the %zu excluded) -> %s\n", paths.tasks().size(), scans.size(),
+                excluded.tasks().size(), sOut->c_str());
+  });
+
+  auto* filter = cmd->add_subcommand("filter", "Split a task file by scan (hold out houses as a new environment)");
+  auto fIn = std::make_shared<std::string>();
+  auto fScans = std::make_shared<std::vector<std::string>>();
+  auto fOut = std::make_shared<std::string>();
+  auto fRest = std::make_shared<std::string>();
+  filter->add_option("--tasks", *fIn, "R2R task file")->required();
+  filter->add_option("--scans", *fScans, "Scans to take (comma-separated)")->required()->delimiter(',');
+  filter->add_option("--out", *fOut, "R2R task file of the tasks in those scans")->required();
+  filter->add_option("--rest", *fRest, "R2R task file of the other tasks");
+  filter->callback([=] {
+    const auto tasks = TaskSet::load(*fIn);
+    const std::set<std::string> take(fScans->begin(), fScans->end());
+    std::set<std::string> present;
+    TaskSet in, rest;
+    for (const auto& t : tasks.tasks()) {
+      present.insert(t.scan);
+      (take.count(t.scan) ? in : rest).add(t);
+    }
+    std::string missing;
+    for (const auto& s : take) {
+      if (!present.count(s)) missing += (missing.empty() ? "" : ", ") + s;
+    }
+    if (in.tasks().empty()) throw InvalidArgument("--scans: no task of " + *fIn + " is in scans " + missing);
+    if (!missing.empty()) std::fprintf(stderr, "note: no task of %s in scans %s\n", fIn->c_str(), missing.c_str());
+    in.save(*fOut);
+    if (!fRest->empty()) rest.save(*fRest);
+    std::printf("%zu episodes in %zu scans -> %s; %zu others%s%s\n", in.episodes().size(), take.size(), fOut->c_str(),
+                rest.episodes().size(), fRest->empty() ? "" : " -> ", fRest->c_str());
   });
 }
 

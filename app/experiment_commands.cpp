@@ -1,5 +1,6 @@
 // `justask experiment mc|asa|noise` (the paper's Tables 1 and 3) and `justask report`.
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -10,6 +11,7 @@
 #include "justask/core/file_util.h"
 #include "justask/core/json_util.h"
 #include "justask/train/experiments.h"
+#include "justask/train/exploration_experiment.h"
 #include "justask/train/report.h"
 
 namespace justask::app {
@@ -178,6 +180,87 @@ void addExperimentCommand(CLI::App& app) {
       auto j = train::noiseSweep(b.model, *eps, a.model, a.meta["train_config"].value("ask_reward", 0.1), w.world,
                                  episodes, ts, train::parseNumberList(*noises, "--noises"), o->seed);
       finish(j, *o, *base + "," + *asa, commandLine(c));
+    });
+  }
+  {
+    auto* c = cmd->add_subcommand("exploration",
+                                  "Human-guided exploration vs pre-exploration on a new environment (Figure 5)");
+    auto o = std::make_shared<ExperimentOptions>();
+    auto base = std::make_shared<std::string>();
+    auto asa = std::make_shared<std::string>();
+    auto speaker = std::make_shared<std::string>();
+    auto runs = std::make_shared<std::string>();
+    auto kind = std::make_shared<std::string>("disjoint");
+    auto sizes = std::make_shared<std::string>("100,250,500,1000,1500");
+    auto methods = std::make_shared<std::string>("hge,pre");
+    auto iterations = std::make_shared<int>(200);
+    auto lr = std::make_shared<double>(1e-4);
+    auto minutes = std::make_shared<double>(0);
+    auto threads = std::make_shared<int>(0);
+    auto noise = std::make_shared<double>(0);
+    auto quiet = std::make_shared<bool>(false);
+    addWorldOptions(c, o->world);
+    c->add_option("--tasks", o->tasks, "R2R task file of the new environment (split into T_a and T_b)")->required();
+    c->add_option("--out", o->out, "Results JSON to write")->required();
+    c->add_option("--seed", o->seed, "Seed of the split, the sampled paths, the oracle and fine-tuning")
+        ->capture_default_str();
+    c->add_option("--base", *base, "Trained base agent (fine-tuned, and evaluated on T_b without asking)")->required();
+    c->add_option("--asa", *asa, "Trained ASA agent that explores T_a with the oracle")->required();
+    c->add_option("--speaker", *speaker, "Speaker that labels the pre-exploration paths (needed for method pre)");
+    c->add_option("--runs", *runs, "Folder of the data and fine-tuning runs (reused when present)")->required();
+    c->add_option("--kind", *kind, "Split: disjoint or random")->capture_default_str();
+    c->add_option("--sizes", *sizes, "Augmented sizes (episodes)")->capture_default_str();
+    c->add_option("--methods", *methods, "hge (imitation + A2C), hge_il (imitation only), pre (pre-exploration)")
+        ->capture_default_str();
+    c->add_option("--iterations", *iterations, "Fine-tuning iterations per run")->capture_default_str();
+    c->add_option("--lr", *lr, "Fine-tuning learning rate")->capture_default_str();
+    c->add_option("--max-minutes", *minutes, "Wall-time limit per fine-tuning run (0 = none)")->capture_default_str();
+    c->add_option("--threads", *threads, "Torch threads (0 = all cores)")->capture_default_str();
+    c->add_option("--explore-noise", *noise, "Oracle answer noise C while exploring T_a")->capture_default_str();
+    c->add_flag("--quiet", *quiet, "No progress bars");
+    c->callback([=] {
+      World w = loadWorld(o->world);
+      train::ExplorationOptions eo;
+      eo.split = navgraph::parseSplitKind(*kind);
+      eo.sizes.clear();
+      for (double s : train::parseNumberList(*sizes, "--sizes")) {
+        if (s < 1 || s != double(size_t(s))) throw InvalidArgument("--sizes: expected whole numbers >= 1, got " + *sizes);
+        eo.sizes.push_back(size_t(s));
+      }
+      eo.methods = train::parseExplorationMethods(*methods);
+      eo.exploreNoise = *noise;
+      eo.seed = o->seed;
+      auto b = loadChecked(*base, w, "base");
+      eo.fineTune = train::TrainConfig::fromJson(b.meta.value("train_config", nlohmann::json::object()));
+      eo.fineTune.iterations = *iterations;
+      eo.fineTune.learningRate = *lr;
+      eo.fineTune.maxMinutes = *minutes;
+      eo.fineTune.threads = *threads;
+      eo.fineTune.evalEvery = std::max(1, *iterations / 4);
+      train::setUpTrainingProcess(eo.fineTune);
+      train::ExplorationInputs in;
+      in.world = w.world;
+      in.vocab = &w.vocab;
+      in.baseFile = *base;
+      in.asa = loadChecked(*asa, w, "asa").model;
+      if (std::find(eo.methods.begin(), eo.methods.end(), "pre") != eo.methods.end()) {
+        if (speaker->empty()) throw InvalidArgument("--methods with pre needs --speaker");
+        in.speaker = loadMatchingSpeaker(*speaker, w).speaker;
+      }
+      const auto env = navgraph::TaskSet::load(o->tasks, w.world.graphs.get());
+      auto j = train::explorationExperiment(eo, in, env, *runs, !*quiet);
+      j["split"] = o->tasks;
+      j["agent"] = *base + "," + *asa + (speaker->empty() ? "" : "," + *speaker);
+      j["command"] = commandLine(c);
+      const auto parent = std::filesystem::path(o->out).parent_path();
+      if (!parent.empty()) std::filesystem::create_directories(parent);
+      writeFileAtomic(o->out, j.dump(2) + "\n");
+      std::printf("%-8s %6s %6s %6s %6s\n", "method", "size", "SR", "SPL", "NE");
+      for (const auto& r : j["rows"]) {
+        std::printf("%-8s %6zu %6.3f %6.3f %6.2f\n", r["method"].get<std::string>().c_str(), r["size"].get<size_t>(),
+                    r["sr"].get<double>(), r["spl"].get<double>(), r["ne"].get<double>());
+      }
+      std::printf("results: %s\n", o->out.c_str());
     });
   }
 }

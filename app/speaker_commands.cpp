@@ -11,21 +11,6 @@
 
 namespace justask::app {
 
-namespace {
-
-agent::LoadedSpeaker loadMatching(const std::string& file, const World& w) {
-  auto s = agent::loadSpeaker(file);
-  const auto& c = s.speaker->config();
-  if (c.vocabSize != w.vocab.size() || c.featureSize != w.world.features.dim()) {
-    throw InvalidArgument("speaker " + file + " was trained with vocabulary size " + std::to_string(c.vocabSize) +
-                          " and feature size " + std::to_string(c.featureSize) + ", but --vocab gives " +
-                          std::to_string(w.vocab.size()) + " and the features " + std::to_string(w.world.features.dim()));
-  }
-  return s;
-}
-
-}  // namespace
-
 void addSpeakerCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("speaker", "The speaker: instructions for paths (pre-exploration), BLEU");
   cmd->require_subcommand(1);
@@ -37,10 +22,11 @@ void addSpeakerCommand(CLI::App& app) {
     auto out = std::make_shared<std::string>();
     auto o = std::make_shared<train::SpeakerTrainOptions>();
     auto quiet = std::make_shared<bool>(false);
+    auto resume = std::make_shared<bool>(false);
     addWorldOptions(t, *w);
     t->add_option("--train", *trainFile, "R2R training task file")->required();
     t->add_option("--val", *val, "R2R task file for BLEU (best.pt by it)");
-    t->add_option("--out", *out, "Run folder (log.csv, best.pt, last.pt)")->required();
+    t->add_option("--out", *out, "Run folder (log.csv, checkpoint.pt, best.pt, last.pt)")->required();
     t->add_option("--iterations", o->iterations, "Training iterations")->capture_default_str();
     t->add_option("--batch", o->batchSize, "Batch size")->capture_default_str();
     t->add_option("--lr", o->learningRate, "Adam learning rate")->capture_default_str();
@@ -52,6 +38,7 @@ void addSpeakerCommand(CLI::App& app) {
     t->add_option("--max-minutes", o->maxMinutes, "Stop after this wall time (0 = none)")->capture_default_str();
     t->add_option("--seed", o->seed, "Seed")->capture_default_str();
     t->add_flag("--quiet", *quiet, "No progress bar");
+    t->add_flag("--resume", *resume, "Continue the run in --out from its checkpoint (after a kill)");
     t->callback([=] {
       World world = loadWorld(*w);
       const auto tasks = navgraph::TaskSet::load(*trainFile, world.world.graphs.get());
@@ -59,7 +46,7 @@ void addSpeakerCommand(CLI::App& app) {
       if (!val->empty()) valTasks = std::make_unique<navgraph::TaskSet>(navgraph::TaskSet::load(*val, world.world.graphs.get()));
       const auto eps = agent::prepareEpisodes(tasks, *world.world.graphs, world.vocab, o->model.maxLength);
       world.world.features.requireScans(eps);
-      const auto s = train::trainSpeaker(*o, world.world, eps, valTasks.get(), world.vocab, *out, !*quiet);
+      const auto s = train::trainSpeaker(*o, world.world, eps, valTasks.get(), world.vocab, *out, !*quiet, *resume);
       std::printf("trained %d iterations in %.1f s; best val BLEU %.3f at iteration %d; speaker: %s/best.pt\n",
                   s.iterations, s.seconds, s.bestBleu, s.bestIteration, out->c_str());
     });
@@ -74,7 +61,7 @@ void addSpeakerCommand(CLI::App& app) {
     e->add_option("--tasks", *tasksFile, "R2R task file")->required();
     e->callback([=] {
       World world = loadWorld(*w);
-      auto s = loadMatching(*file, world);
+      auto s = loadMatchingSpeaker(*file, world);
       const auto tasks = navgraph::TaskSet::load(*tasksFile, world.world.graphs.get());
       std::printf("BLEU-4 %.4f on %zu paths of %s\n", train::speakerBleu(s.speaker, world.world, tasks, world.vocab),
                   tasks.tasks().size(), tasksFile->c_str());
@@ -92,7 +79,7 @@ void addSpeakerCommand(CLI::App& app) {
     d->add_option("--out", *out, "R2R task file to write")->required();
     d->callback([=] {
       World world = loadWorld(*w);
-      auto s = loadMatching(*file, world);
+      auto s = loadMatchingSpeaker(*file, world);
       const auto tasks = navgraph::TaskSet::load(*tasksFile, world.world.graphs.get());
       const auto words = train::describePaths(s.speaker, world.world, tasks, world.vocab);
       navgraph::TaskSet outTasks;

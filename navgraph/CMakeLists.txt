@@ -16,6 +16,7 @@ add_library(justask_navgraph STATIC
   src/dataset.cpp
   src/exploration.cpp
   src/bleu.cpp
+  src/path_sampling.cpp
 )
 target_include_directories(justask_navgraph PUBLIC include)
 target_link_libraries(justask_navgraph PUBLIC justask_scene justask_core)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <set>
 #include <random>
 #include <sstream>
 #include <unordered_map>
@@ -12,6 +13,7 @@
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
 #include "justask/core/json_util.h"
+#include "justask/navgraph/camera.h"
 
 namespace justask::navgraph {
 
@@ -193,6 +195,72 @@ TaskSet augmentedTasks(const std::vector<InteractionRecord>& log, size_t limit, 
     t.instructions = {r.instruction};
     out.add(std::move(t));
     ++n;
+  }
+  return out;
+}
+
+TaskSet samplePaths(const NavGraphSet& graphs, const std::vector<std::string>& scans, const PathSampleOptions& o,
+                    const TaskSet& excluded) {
+  if (scans.empty()) throw InvalidArgument("path sampling: no scans given");
+  struct ScanState {
+    const NavGraph* graph;
+    std::vector<int> starts;
+    std::set<std::pair<int, int>> used;  // sampled or excluded pairs
+    bool exhausted = false;
+  };
+  std::vector<ScanState> states;
+  std::unordered_map<std::string, size_t> byScan;
+  for (const auto& scan : scans) {
+    if (byScan.count(scan)) continue;
+    ScanState st{&graphs.get(scan), {}, {}};
+    for (const auto& v : st.graph->viewpoints()) {
+      if (v.included) st.starts.push_back(v.index);
+    }
+    if (st.starts.empty()) st.exhausted = true;
+    byScan[scan] = states.size();
+    states.push_back(std::move(st));
+  }
+  for (const auto& t : excluded.tasks()) {
+    const auto it = byScan.find(t.scan);
+    if (it == byScan.end() || t.path.size() < 2) continue;
+    ScanState& st = states[it->second];
+    const int a = st.graph->index(t.path.front()), b = st.graph->index(t.path.back());
+    st.used.insert({a, b});
+    st.used.insert({b, a});
+  }
+  std::mt19937_64 rng(o.seed);
+  std::uniform_real_distribution<double> heading(0.0, 2 * kPi);
+  TaskSet out;
+  size_t turn = 0;
+  size_t live = size_t(std::count_if(states.begin(), states.end(), [](const ScanState& s) { return !s.exhausted; }));
+  while (out.tasks().size() < o.count && live > 0) {
+    ScanState& st = states[turn++ % states.size()];
+    if (st.exhausted) continue;
+    // A scan is exhausted after 50 draws in a row without a new pair.
+    std::pair<int, int> p{-1, -1};
+    for (int attempt = 0; attempt < 50 && p.first < 0; ++attempt) {
+      p = drawShortestPath(*st.graph, st.starts, o.limits, st.used, rng);
+    }
+    if (p.first < 0) {
+      st.exhausted = true;
+      --live;
+      continue;
+    }
+    st.used.insert(p);
+    R2RTask t;
+    t.pathId = "pre_" + std::to_string(out.tasks().size() + 1);
+    t.scan = st.graph->scan();
+    for (int v : st.graph->shortestPath(p.first, p.second)) t.path.push_back(st.graph->viewpoint(v).id);
+    t.heading = std::round(heading(rng) * 1000.0) / 1000.0;
+    t.distance = std::round(st.graph->distance(p.first, p.second) * 100.0) / 100.0;
+    out.add(std::move(t));
+  }
+  if (out.tasks().size() < o.count) {
+    std::string names;
+    for (const auto& s : states) names += (names.empty() ? "" : ", ") + s.graph->scan();
+    throw InvalidArgument("path sampling: scans " + names + " hold only " + std::to_string(out.tasks().size()) +
+                          " new paths of " + std::to_string(o.limits.minEdges) + " to " +
+                          std::to_string(o.limits.maxEdges) + " edges, " + std::to_string(o.count) + " asked");
   }
   return out;
 }

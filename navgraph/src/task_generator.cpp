@@ -9,6 +9,7 @@
 
 #include "justask/core/error.h"
 #include "justask/navgraph/camera.h"
+#include "justask/navgraph/path_sampling.h"
 #include "justask/scene/mpcat40.h"
 
 namespace justask::navgraph {
@@ -337,18 +338,10 @@ std::vector<GeneratedTask> generateTasks(const NavGraph& g, const Scene& scene, 
   std::vector<GeneratedTask> out;
   std::set<std::pair<int, int>> used;
   std::uniform_real_distribution<double> heading(0.0, 2 * kPi);
+  const PathLimits limits{o.minEdges, o.maxEdges, o.minLength, o.maxLength};
   for (int attempt = 0; int(out.size()) < o.paths && attempt < o.paths * 50; ++attempt) {
-    const int s = pick(starts, rng);
-    std::vector<int> goals;
-    for (int t : starts) {
-      if (t == s || used.count({s, t})) continue;
-      const double d = g.distance(s, t);
-      if (!(d >= o.minLength && d <= o.maxLength)) continue;
-      const size_t edges = g.shortestPath(s, t).size() - 1;
-      if (int(edges) >= o.minEdges && int(edges) <= o.maxEdges) goals.push_back(t);
-    }
-    if (goals.empty()) continue;
-    const int t = pick(goals, rng);
+    const auto [s, t] = drawShortestPath(g, starts, limits, used, rng);
+    if (s < 0) continue;
     used.insert({s, t});
     const std::vector<int> path = g.shortestPath(s, t);
     GeneratedTask gt;

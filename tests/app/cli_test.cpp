@@ -374,6 +374,62 @@ TEST_F(Cli, DemoRunsAndShortestSucceeds) {
   a = run({"tasks", "augment", "--log", log.string(), "--size", "100000", "--out", aug});
   EXPECT_NE(a.code, 0);
   EXPECT_NE(a.err.find("--size"), std::string::npos) << a.describe();
+
+  // Pre-exploration paths in T_b's houses, never a T_a or T_b path.
+  const std::string conn = out + "/dataset/connectivity", pre = (dir_ / "pre.json").string();
+  a = run({"tasks", "sample", "--graphs", conn, "--scans-from", (dir_ / "tb.json").string(), "--exclude",
+           (dir_ / "ta.json").string(), (dir_ / "tb.json").string(), "--count", "10", "--out", pre});
+  ASSERT_EQ(a.code, 0) << a.describe();
+  const auto unseen = justask::navgraph::TaskSet::load(out + "/dataset/tasks/R2R_val_unseen.json");
+  const auto sampled = justask::navgraph::TaskSet::load(pre);
+  ASSERT_EQ(sampled.tasks().size(), 10u);
+  for (const auto& p : sampled.tasks()) {
+    for (const auto& t : unseen.tasks()) {
+      EXPECT_FALSE(p.scan == t.scan && p.path.front() == t.path.front() && p.path.back() == t.path.back()) << p.pathId;
+    }
+  }
+  // Holding out houses: tasks filter splits by scan; a scan with no task is refused.
+  const std::string scan = unseen.tasks().front().scan;
+  a = run({"tasks", "filter", "--tasks", out + "/dataset/tasks/R2R_val_unseen.json", "--scans", scan, "--out",
+           (dir_ / "in.json").string(), "--rest", (dir_ / "rest.json").string()});
+  ASSERT_EQ(a.code, 0) << a.describe();
+  const auto in = justask::navgraph::TaskSet::load((dir_ / "in.json").string());
+  const auto rest = justask::navgraph::TaskSet::load((dir_ / "rest.json").string());
+  EXPECT_EQ(in.episodes().size() + rest.episodes().size(), unseen.episodes().size());
+  for (const auto& t : in.tasks()) EXPECT_EQ(t.scan, scan);
+  for (const auto& t : rest.tasks()) EXPECT_NE(t.scan, scan);
+  a = run({"tasks", "filter", "--tasks", pre, "--scans", "no_such_scan", "--out", (dir_ / "in.json").string()});
+  EXPECT_NE(a.code, 0);
+  EXPECT_NE(a.err.find("no_such_scan"), std::string::npos) << a.describe();
+
+  // The whole comparison through the CLI, on the demo's unseen features with the shipped
+  // agents and a speaker of two iterations.
+  const std::string feats = out + "/features/default_cnn_unseen.h5";
+  const std::string vocab = std::string(JUSTASK_SOURCE_DIR) + "/assets/agents/procedural_vocab.txt";
+  const std::string agents = std::string(JUSTASK_SOURCE_DIR) + "/assets/agents/";
+  a = run({"speaker", "train", "--graphs", conn, "--vocab", vocab, "--features", feats, "--train",
+           (dir_ / "ta.json").string(), "--out", (dir_ / "speaker").string(), "--iterations", "2", "--hidden", "32",
+           "--word-embedding", "16", "--quiet"});
+  ASSERT_EQ(a.code, 0) << a.describe();
+  const std::string results = (dir_ / "exploration.json").string();
+  a = run({"experiment", "exploration", "--graphs", conn, "--vocab", vocab, "--features", feats, "--tasks",
+           out + "/dataset/tasks/R2R_val_unseen.json", "--base", agents + "procedural_base.pt", "--asa",
+           agents + "procedural_asa.pt", "--speaker", (dir_ / "speaker" / "best.pt").string(), "--runs",
+           (dir_ / "exploration").string(), "--sizes", "2,100000", "--iterations", "1", "--threads", "1", "--quiet",
+           "--out", results});
+  ASSERT_EQ(a.code, 0) << a.describe();
+  const auto j = nlohmann::json::parse(justask::readFile(results));
+  ASSERT_EQ(j["rows"].size(), 5u);  // base, then hge and pre at 2 and at all usable episodes
+  EXPECT_EQ(j["rows"][1]["method"], "hge");
+  EXPECT_EQ(j["rows"][2]["method"], "pre");
+  EXPECT_EQ(j["rows"][4]["size"], j["hge_available"]);
+  EXPECT_EQ(j["clamped_sizes"], nlohmann::json::array({100000}));
+  EXPECT_NE(j["command"].get<std::string>().find("experiment exploration"), std::string::npos);
+  a = run({"experiment", "exploration", "--graphs", conn, "--vocab", vocab, "--features", feats, "--tasks",
+           out + "/dataset/tasks/R2R_val_unseen.json", "--base", agents + "procedural_base.pt", "--asa",
+           agents + "procedural_asa.pt", "--runs", (dir_ / "exploration").string(), "--out", results});
+  EXPECT_NE(a.code, 0);
+  EXPECT_NE(a.err.find("--speaker"), std::string::npos) << a.describe();
 }
 
 TEST_F(Cli, FeaturesConvertRoundTrip) {

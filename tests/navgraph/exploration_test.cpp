@@ -4,6 +4,7 @@
 
 #include <map>
 #include <set>
+#include <tuple>
 
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
@@ -149,6 +150,66 @@ TEST(Exploration, AugmentedTasksRefuseStepsOffTheGraph) {
   const std::string m = messageOf<FormatError>([&] { augmentedTasks({r}, 0, &graphs); });
   EXPECT_NE(m.find("9_0"), std::string::npos) << m;
   EXPECT_NE(m.find("not an edge"), std::string::npos) << m;
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Exploration, PreExplorationPathsAreNewShortestPathsInTheNewScans) {
+  JUSTASK_REQUIRE_SHARED_DATA();
+  const auto tasks = TaskSet::load(justask::testing::r2rDir() + "/R2R_val_seen.json");
+  std::set<std::string> scanSet;
+  for (const auto& t : tasks.tasks()) scanSet.insert(t.scan);
+  const std::vector<std::string> scans(scanSet.begin(), std::next(scanSet.begin(), 6));
+  const auto graphs = NavGraphSet::load(justask::testing::connectivityDir(), scans);
+  PathSampleOptions o;
+  o.count = 120;
+  const TaskSet paths = samplePaths(graphs, scans, o, tasks);
+  ASSERT_EQ(paths.tasks().size(), 120u);
+  EXPECT_TRUE(paths.episodes().empty());  // no instructions until the speaker writes them
+  std::set<std::tuple<std::string, std::string, std::string>> excluded, seen;
+  for (const auto& t : tasks.tasks()) {
+    excluded.insert({t.scan, t.path.front(), t.path.back()});
+    excluded.insert({t.scan, t.path.back(), t.path.front()});
+  }
+  std::map<std::string, int> perScan;
+  for (const auto& t : paths.tasks()) {
+    ++perScan[t.scan];
+    EXPECT_EQ(excluded.count({t.scan, t.path.front(), t.path.back()}), 0u) << t.pathId << " is an evaluation path";
+    EXPECT_TRUE(seen.insert({t.scan, t.path.front(), t.path.back()}).second) << t.pathId << " repeats a path";
+    const NavGraph& g = graphs.get(t.scan);
+    const int s = g.index(t.path.front()), e = g.index(t.path.back());
+    std::vector<std::string> shortest;
+    for (int v : g.shortestPath(s, e)) shortest.push_back(g.viewpoint(v).id);
+    EXPECT_EQ(t.path, shortest) << t.pathId;
+    EXPECT_GE(t.path.size(), 5u);
+    EXPECT_LE(t.path.size(), 7u);
+    EXPECT_GE(g.distance(s, e), 5.0);
+    EXPECT_LE(g.distance(s, e), 20.0);
+    EXPECT_NEAR(t.distance, g.distance(s, e), 0.006);
+    EXPECT_GE(t.heading, 0.0);
+    EXPECT_LT(t.heading, 6.2832);
+  }
+  ASSERT_EQ(perScan.size(), scans.size());
+  for (const auto& [scan, n] : perScan) EXPECT_EQ(n, 20) << scan;  // taken in turn
+  EXPECT_EQ(paths.tasks().front().pathId, "pre_1");
+
+  const TaskSet again = samplePaths(graphs, scans, o, tasks);
+  o.seed = 2;
+  const TaskSet other = samplePaths(graphs, scans, o, tasks);
+  size_t same = 0, differ = 0;
+  for (size_t i = 0; i < paths.tasks().size(); ++i) {
+    same += again.tasks()[i].path == paths.tasks()[i].path;
+    differ += other.tasks()[i].path != paths.tasks()[i].path;
+  }
+  EXPECT_EQ(same, paths.tasks().size());
+  EXPECT_GT(differ, 100u);
+
+  o.count = 1000000;
+  const std::string m = messageOf<InvalidArgument>([&] { samplePaths(graphs, {scans[0]}, o, tasks); });
+  EXPECT_NE(m.find(scans[0]), std::string::npos) << m;
+  EXPECT_NE(m.find("1000000"), std::string::npos) << m;
 }
 
 }  // namespace

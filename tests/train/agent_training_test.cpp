@@ -15,6 +15,7 @@
 #include "justask/navgraph/camera.h"
 #include "justask/train/evaluate.h"
 #include "justask/train/experiments.h"
+#include "justask/train/exploration_experiment.h"
 #include "justask/train/report.h"
 #include "justask/train/speaker_trainer.h"
 #include "justask/train/trainer.h"
@@ -365,6 +366,130 @@ TEST(Speaker, TinySpeakerLearnsItsPathsAndRoundTrips) {
   if (f.episodes[0].path.size() > 3) {
     EXPECT_NE(messageOf<InvalidArgument>([&] { train::speakerInputs(f.world, {&bad}); }).find("bad-path"), std::string::npos);
   }
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Exploration, HumanGuidedAgainstPreExplorationRunsAndResumes) {
+  JUSTASK_REQUIRE_SHARED_DATA();
+  Fixture f(6);
+  const std::string dir = freshDir("exploration_experiment");
+  TrainConfig c = f.tinyConfig();
+  c.iterations = 150;
+  c.mlWeight = 1;
+  c.reinforce = false;  // imitation overfits the paths: the ASA agent then reaches most goals
+  trainAgent(c, f.data(), dir + "/base", false, "", false);
+  TrainConfig a = f.tinyConfig();
+  a.policy = Policy::ASA;
+  a.iterations = 3;
+  trainAgent(a, f.data(), dir + "/asa", false, dir + "/base/last.pt", false);
+  train::SpeakerTrainOptions so;
+  so.model.hidden = 32;
+  so.model.wordEmbedding = 16;
+  so.iterations = 3;
+  so.threads = 1;
+  trainSpeaker(so, f.world, f.episodes, nullptr, f.vocab, dir + "/speaker", false);
+
+  ExplorationOptions o;
+  o.sizes = {1, 3, 100000};
+  o.methods = {"hge", "hge_il", "pre"};
+  o.fineTune = c;
+  o.fineTune.iterations = 2;
+  ExplorationInputs in;
+  in.world = f.world;
+  in.vocab = &f.vocab;
+  in.baseFile = dir + "/base/last.pt";
+  in.asa = agent::loadAgent(dir + "/asa/last.pt").model;
+  in.speaker = agent::loadSpeaker(dir + "/speaker/last.pt").speaker;
+  const std::string runs = dir + "/runs";
+  const auto j = explorationExperiment(o, in, f.tasks, runs, false);
+
+  EXPECT_EQ(j["experiment"], "exploration");
+  EXPECT_EQ(j["ta_episodes"].get<size_t>() + j["tb_episodes"].get<size_t>(), f.tasks.episodes().size());
+  EXPECT_EQ(j["clamped_sizes"], nlohmann::json::array({100000}));
+  const size_t available = j["hge_available"].get<size_t>();
+  ASSERT_GT(available, 3u);
+  ASSERT_EQ(j["rows"].size(), 10u);  // base, then 3 methods at sizes 1, 3 and all usable episodes
+  EXPECT_EQ(j["rows"][0]["method"], "base");
+  EXPECT_EQ(j["rows"][6]["method"], "pre");
+  EXPECT_EQ(j["rows"][6]["size"], 3);
+  EXPECT_EQ(j["rows"][9]["size"], available);
+  EXPECT_EQ(navgraph::TaskSet::load(runs + "/hge_" + std::to_string(available) + "/tasks.json").tasks().size(), available);
+  EXPECT_EQ(j["rows"][1]["episodes"].get<size_t>(), j["tb_episodes"].get<size_t>());
+
+  // The data: HGE's tasks are the logged paths; the pre-exploration paths are new, in T_b's
+  // scans, with the speaker's instructions.
+  const auto log = navgraph::readInteractionLog(runs + "/exploration.jsonl");
+  EXPECT_EQ(log.size(), j["ta_episodes"].get<size_t>());
+  const auto tb = navgraph::TaskSet::load(runs + "/Tb.json");
+  std::set<std::string> tbScans;
+  for (const auto& t : tb.tasks()) tbScans.insert(t.scan);
+  const auto pre = navgraph::TaskSet::load(runs + "/pre_tasks.json");
+  ASSERT_EQ(pre.tasks().size(), available);
+  for (const auto& p : pre.tasks()) {
+    EXPECT_EQ(tbScans.count(p.scan), 1u) << p.pathId;
+    ASSERT_EQ(p.instructions.size(), 1u);
+    EXPECT_FALSE(p.instructions[0].empty());
+    for (const auto& t : f.tasks.tasks()) {
+      EXPECT_FALSE(p.scan == t.scan && p.path.front() == t.path.front() && p.path.back() == t.path.back()) << p.pathId;
+    }
+  }
+  EXPECT_TRUE(nlohmann::json::parse(justask::readFile(runs + "/hge_3/config.json"))["reinforce"].get<bool>());
+  EXPECT_FALSE(nlohmann::json::parse(justask::readFile(runs + "/hge_il_3/config.json"))["reinforce"].get<bool>());
+
+  // A rerun reuses the runs folder: no retraining, the same rows.
+  const auto stamp = std::filesystem::last_write_time(runs + "/pre_3/last.pt");
+  const auto again = explorationExperiment(o, in, f.tasks, runs, false);
+  EXPECT_EQ(std::filesystem::last_write_time(runs + "/pre_3/last.pt"), stamp);
+  for (size_t i = 0; i < j["rows"].size(); ++i) EXPECT_EQ(again["rows"][i]["sr"], j["rows"][i]["sr"]) << i;
+
+  justask::writeFileAtomic(dir + "/exploration.json", j.dump());
+  const std::string html = renderReport(dir, "exploration");
+  EXPECT_NE(html.find("Figure 5"), std::string::npos);
+  EXPECT_NE(html.find("pre-exploration (disjoint)"), std::string::npos);
+  EXPECT_NE(messageOf<InvalidArgument>([] { parseExplorationMethods("hge,bt"); }).find("'bt'"), std::string::npos);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Speaker, ResumeAfterAStopEqualsAnUninterruptedRun) {
+  JUSTASK_REQUIRE_SHARED_DATA();
+  Fixture f(4);
+  train::SpeakerTrainOptions o;
+  o.model.hidden = 32;
+  o.model.wordEmbedding = 16;
+  o.model.dropout = 0.3;  // the torch RNG matters
+  o.batchSize = 3;        // batches straddle epochs
+  o.learningRate = 1e-2;
+  o.iterations = 6;
+  o.evalEvery = 3;
+  const std::string full = freshDir("speaker_full"), part = freshDir("speaker_part");
+  trainSpeaker(o, f.world, f.episodes, &f.tasks, f.vocab, full, false);
+  train::SpeakerTrainOptions first = o;
+  first.iterations = 3;
+  trainSpeaker(first, f.world, f.episodes, &f.tasks, f.vocab, part, false);
+  const auto s = trainSpeaker(o, f.world, f.episodes, &f.tasks, f.vocab, part, false, true);
+  EXPECT_EQ(s.iterations, 6);
+  auto a = agent::loadSpeaker(full + "/last.pt").speaker->named_parameters();
+  auto b = agent::loadSpeaker(part + "/last.pt").speaker->named_parameters();
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& p : a) EXPECT_LE((p.value() - b[p.key()]).abs().max().item<double>(), 1e-6) << p.key();
+  auto losses = [](const std::string& path) {  // iteration and loss columns (not the seconds)
+    std::ifstream in(path);
+    std::vector<std::string> out;
+    for (std::string l; std::getline(in, l);) out.push_back(l.substr(0, l.find(",", l.find(",") + 1)));
+    return out;
+  };
+  EXPECT_EQ(losses(full + "/log.csv").size(), 7u);
+  EXPECT_EQ(losses(full + "/log.csv"), losses(part + "/log.csv"));
+  EXPECT_NE(messageOf<IoError>([&] {
+              trainSpeaker(o, f.world, f.episodes, &f.tasks, f.vocab, freshDir("speaker_none"), false, true);
+            }).find("checkpoint.pt"),
+            std::string::npos);
 }
 
 }  // namespace

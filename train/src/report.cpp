@@ -109,6 +109,10 @@ std::string svgPlot(const std::string& title, const std::string& xLabel, const s
 }
 
 std::string rowSetting(const json& r) {
+  if (r.contains("method")) {  // exploration rows: the data the agent was fine-tuned on
+    const std::string m = r["method"].get<std::string>();
+    return m == "base" ? "base (no fine-tuning)" : m + ", " + std::to_string(r.value("size", 0)) + " episodes";
+  }
   std::string s = r.value("policy", std::string("?"));
   if (r.contains("epsilon")) s += " &epsilon;=" + fmt(r["epsilon"].get<double>(), 2);
   if (r.contains("ask_reward")) s += " r<sub>ask</sub>=" + fmt(r["ask_reward"].get<double>(), 2);
@@ -179,12 +183,38 @@ std::string renderReport(const std::string& dir, const std::string& title) {
       }
     }
   }
+  // Figure 5: SR on T_b against the augmented size, one series per method of each exploration run.
+  std::vector<Series> fig5;
+  for (const auto& [name, j] : results) {
+    if (j["experiment"] != "exploration") continue;
+    std::map<std::string, Series> byMethod;
+    double base = -1, lo = 1e300, hi = -1e300;
+    for (const auto& r : j["rows"]) {
+      const std::string m = r.value("method", std::string("?"));
+      const double size = r.value("size", 0.0), y = r.value("sr", 0.0);
+      if (m == "base") {
+        base = y;
+        continue;
+      }
+      lo = std::min(lo, size), hi = std::max(hi, size);
+      auto& s = byMethod[m];
+      s.name = (m == "hge" ? "human-guided exploration" : m == "hge_il" ? "HGE, imitation only" : m == "pre" ? "pre-exploration" : m) +
+               std::string(" (") + j.value("split_kind", std::string("?")) + ")";
+      s.points.push_back({size, y});
+    }
+    for (auto& [m, s] : byMethod) fig5.push_back(s);
+    if (base >= 0 && lo <= hi) fig5.push_back({"base agent", {{lo, base}, {hi, base}}, {}});
+  }
   std::vector<Series> fig4;
   if (!mc.points.empty()) fig4.push_back(mc);
   if (!asa.points.empty()) fig4.push_back(asa);
   std::vector<Series> noise;
   if (!mcNoise.points.empty()) noise.push_back(mcNoise);
   if (!asaNoise.points.empty()) noise.push_back(asaNoise);
+  if (!fig5.empty()) {
+    h << "<h2>Exploring a new environment</h2><div class=\"plots\">"
+      << svgPlot("Success rate on T_b vs augmented size (Figure 5)", "augmented episodes", "SR", fig5) << "</div>";
+  }
   if (!fig4.empty() || !noise.empty()) {
     h << "<h2>Asking</h2><div class=\"plots\">";
     if (!fig4.empty()) h << svgPlot("Success rate vs ask percentage (Figure 4)", "ask %", "SR", fig4);

@@ -7,11 +7,14 @@
 #include <random>
 
 #include "justask/agent/angle_features.h"
+#include "justask/agent/model_io.h"
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
+#include "justask/core/json_util.h"
 #include "justask/core/progress.h"
 #include "justask/core/timer.h"
 #include "justask/navgraph/bleu.h"
+#include "run_state.h"
 
 namespace justask::train {
 
@@ -104,46 +107,76 @@ double speakerBleu(agent::Speaker& speaker, const AgentWorld& world, const navgr
   return navgraph::corpusBleu(hyps, refs);
 }
 
-SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& o, const AgentWorld& world,
+SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& oIn, const AgentWorld& world,
                                  const std::vector<agent::EnvEpisode>& train, const navgraph::TaskSet* valTasks,
-                                 const navgraph::Vocab& vocab, const std::string& outDir, bool progress) {
+                                 const navgraph::Vocab& vocab, const std::string& outDir, bool progress, bool resume) {
   if (train.empty()) throw InvalidArgument("speaker training: no training episodes");
-  if (o.iterations < 1 || o.batchSize < 1) throw InvalidArgument("speaker training: iterations and batch must be >= 1");
-  std::filesystem::create_directories(outDir);
+  if (oIn.iterations < 1 || oIn.batchSize < 1) throw InvalidArgument("speaker training: iterations and batch must be >= 1");
+  namespace fs = std::filesystem;
+  fs::create_directories(outDir);
+  const std::string ckptPath = joinPath(outDir, "checkpoint.pt");
+  const std::string csvPath = joinPath(outDir, "log.csv");
+  SpeakerTrainOptions o = oIn;
+  SpeakerTrainSummary s;
+  double elapsedBefore = 0;
+  int startIter = 0;
+  if (resume) {
+    const nlohmann::json st = readCheckpointState(ckptPath);
+    try {
+      o.model = agent::SpeakerConfig::fromJson(st.at("model"));
+      o.batchSize = st.at("batch_size").get<int>();
+      o.learningRate = st.at("learning_rate").get<double>();
+      o.gradClip = st.at("grad_clip").get<double>();
+      o.evalEvery = st.at("eval_every").get<int>();
+      o.seed = st.at("seed").get<uint64_t>();
+      startIter = st.at("iteration").get<int>();
+      s.bestBleu = st.at("best_bleu").get<double>();
+      s.bestIteration = st.at("best_iteration").get<int>();
+      elapsedBefore = st.at("seconds").get<double>();
+    } catch (const nlohmann::json::exception& e) {
+      throw FormatError(ckptPath, "state", std::string("bad speaker checkpoint state (") + e.what() + ")");
+    }
+  }
   torch::manual_seed(o.seed);
   if (o.threads > 0) torch::set_num_threads(o.threads);
   agent::SpeakerConfig mc = o.model;
   mc.vocabSize = vocab.size();
   mc.featureSize = world.features.dim();
   agent::Speaker speaker(mc);
-  speaker->train();
   torch::optim::Adam optim(speaker->parameters(), torch::optim::AdamOptions(o.learningRate));
+  if (resume) {
+    restoreCheckpoint(ckptPath, "speaker", *speaker, optim);
+    truncateLog(csvPath, startIter, true);
+  } else {
+    writeFileAtomic(csvPath, "iteration,loss,seconds,val_bleu\n");
+  }
+  speaker->train();
   std::vector<SpeakerPath> paths;
   for (const auto& e : train) paths.push_back({e.scan, e.path, e.heading, e.instrId});
-  std::vector<size_t> order(train.size());
-  std::iota(order.begin(), order.end(), size_t(0));
-  std::mt19937_64 rng(o.seed);
-  std::shuffle(order.begin(), order.end(), rng);
 
   const nlohmann::json meta = {{"iterations", o.iterations}, {"batch_size", o.batchSize},
                                {"learning_rate", o.learningRate}, {"seed", o.seed}};
-  std::ofstream csv(outDir + "/log.csv");
-  csv << "iteration,loss,seconds,val_bleu\n";
-  SpeakerTrainSummary s;
+  auto saveCheckpoint = [&](int iteration, double seconds) {
+    writeCheckpoint(ckptPath, "speaker", *speaker, optim,
+                    {{"model", o.model.toJson()}, {"batch_size", o.batchSize}, {"learning_rate", o.learningRate},
+                     {"grad_clip", o.gradClip}, {"eval_every", o.evalEvery}, {"seed", o.seed}, {"iteration", iteration},
+                     {"best_bleu", s.bestBleu}, {"best_iteration", s.bestIteration}, {"seconds", seconds}});
+  };
+  std::ofstream csv(csvPath, std::ios::app);
+  if (!csv) throw IoError("cannot append to " + csvPath);
   Stopwatch clock;
   ProgressBar bar("train speaker", size_t(o.iterations), progress);
-  size_t next = 0;
-  for (int it = 1; it <= o.iterations; ++it) {
+  bar.update(size_t(startIter));
+  std::vector<size_t> perm;
+  int64_t permEpoch = -1;
+  int it = startIter;
+  s.iterations = startIter;
+  while (it < o.iterations) {
+    if (o.maxMinutes > 0 && clock.seconds() > 60 * o.maxMinutes) break;
+    const auto eps = batchOf(train, o.seed, it, o.batchSize, perm, permEpoch);
+    ++it;
     std::vector<const SpeakerPath*> batch;
-    std::vector<const agent::EnvEpisode*> eps;
-    for (int b = 0; b < o.batchSize; ++b) {
-      if (next == order.size()) {
-        std::shuffle(order.begin(), order.end(), rng);
-        next = 0;
-      }
-      batch.push_back(&paths[order[next]]);
-      eps.push_back(&train[order[next++]]);
-    }
+    for (const auto* e : eps) batch.push_back(&paths[size_t(e - train.data())]);
     int L = 2;
     for (const auto* e : eps) L = std::max(L, e->length);
     auto tokens = torch::empty({int64_t(eps.size()), L}, torch::kInt64);
@@ -162,8 +195,9 @@ SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& o, const AgentWorld&
     optim.step();
     s.iterations = it;
     std::string bleuCell;
-    const bool stop = o.maxMinutes > 0 && clock.seconds() > 60 * o.maxMinutes;
-    if (valTasks && (it % o.evalEvery == 0 || it == o.iterations || stop)) {
+    const bool last = it == o.iterations || (o.maxMinutes > 0 && clock.seconds() > 60 * o.maxMinutes);
+    const bool evalNow = it % o.evalEvery == 0 || last;
+    if (valTasks && evalNow) {
       const double bleu = speakerBleu(speaker, world, *valTasks, vocab);
       bleuCell = std::to_string(bleu);
       if (bleu > s.bestBleu) {
@@ -172,20 +206,21 @@ SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& o, const AgentWorld&
         auto m = meta;
         m["iteration"] = it;
         m["val_bleu"] = bleu;
-        agent::saveSpeaker(outDir + "/best.pt", speaker, m);
+        agent::saveSpeaker(joinPath(outDir, "best.pt"), speaker, m);
       }
     }
-    csv << it << "," << loss.item<double>() << "," << clock.seconds() << "," << bleuCell << "\n";
+    csv << it << "," << loss.item<double>() << "," << elapsedBefore + clock.seconds() << "," << bleuCell << "\n";
     csv.flush();
+    if (evalNow) saveCheckpoint(it, elapsedBefore + clock.seconds());
     bar.update(size_t(it));
-    if (stop) break;
   }
   bar.finish();
+  saveCheckpoint(it, elapsedBefore + clock.seconds());
   auto m = meta;
   m["iteration"] = s.iterations;
-  agent::saveSpeaker(outDir + "/last.pt", speaker, m);
-  if (!valTasks) agent::saveSpeaker(outDir + "/best.pt", speaker, m);
-  s.seconds = clock.seconds();
+  agent::saveSpeaker(joinPath(outDir, "last.pt"), speaker, m);
+  if (!valTasks) agent::saveSpeaker(joinPath(outDir, "best.pt"), speaker, m);
+  s.seconds = elapsedBefore + clock.seconds();
   return s;
 }
 

@@ -1,5 +1,7 @@
 #include "justask/train/trainer.h"
 
+#include "run_state.h"
+
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -8,7 +10,6 @@
 #include <numeric>
 #include <sstream>
 
-#include <ATen/CPUGeneratorImpl.h>
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
@@ -118,67 +119,6 @@ EvalOptions validationOptions(const TrainConfig& c) {
 
 namespace {
 
-// The episodes of iteration `iter`: the training set in a fresh permutation per epoch
-// (derived from the seed and the epoch, so a resumed run picks the same batches).
-std::vector<const agent::EnvEpisode*> batchOf(const std::vector<agent::EnvEpisode>& eps, uint64_t seed, int iter,
-                                              int batchSize, std::vector<size_t>& perm, int64_t& permEpoch) {
-  const int64_t n = int64_t(eps.size());
-  std::vector<const agent::EnvEpisode*> out;
-  for (int b = 0; b < batchSize; ++b) {
-    const int64_t k = int64_t(iter) * batchSize + b;
-    const int64_t epoch = k / n;
-    if (epoch != permEpoch) {
-      perm.resize(size_t(n));
-      std::iota(perm.begin(), perm.end(), size_t(0));
-      std::mt19937_64 r(seed * 0x9E3779B97F4A7C15ull + uint64_t(epoch));
-      std::shuffle(perm.begin(), perm.end(), r);
-      permEpoch = epoch;
-    }
-    out.push_back(&eps[perm[size_t(k % n)]]);
-  }
-  return out;
-}
-
-std::string rngState(const std::mt19937_64& r) {
-  std::ostringstream s;
-  s << r;
-  return s.str();
-}
-
-void setRngState(std::mt19937_64& r, const std::string& state) {
-  std::istringstream s(state);
-  s >> r;
-}
-
-// Keeps the log lines whose iteration is <= `iteration` (a resumed run re-creates the rest).
-void truncateLog(const std::string& path, int iteration, bool csv) {
-  if (!fs::exists(path)) return;
-  std::ifstream in(path);
-  std::string line, kept;
-  bool header = csv;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    if (header) {
-      kept += line + "\n";
-      header = false;
-      continue;
-    }
-    int it = 0;
-    if (csv) {
-      it = std::atoi(line.c_str());
-    } else {
-      try {
-        it = json::parse(line).value("iteration", 0);
-      } catch (const json::exception&) {
-        break;  // a torn last line from a kill
-      }
-    }
-    if (it > iteration) break;
-    kept += line + "\n";
-  }
-  writeFileAtomic(path, kept);
-}
-
 const char* kCsvColumns[] = {"iteration", "ml_loss", "policy_loss", "critic_loss", "entropy", "mean_reward",
                              "train_questions", "seconds", "val_sr", "val_spl", "val_ne", "val_questions"};
 
@@ -238,24 +178,13 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
   const std::string logPath = joinPath(outDir, "log.jsonl");
   const std::string csvPath = joinPath(outDir, "log.csv");
   TrainConfig config = configIn;
-  if (resume) {
-    if (!fs::exists(ckptPath)) throw IoError("--resume: no checkpoint at " + ckptPath);
-  }
-
   std::mt19937_64 rng(config.seed);
   int startIter = 0;
   double bestSr = -1;
   int bestIter = 0;
   double elapsedBefore = 0;
-  std::unique_ptr<torch::serialize::InputArchive> ckpt;
   if (resume) {
-    ckpt = std::make_unique<torch::serialize::InputArchive>();
-    try {
-      ckpt->load_from(ckptPath);
-    } catch (const c10::Error& e) {
-      throw FormatError(ckptPath, "archive", std::string("unreadable checkpoint (") + e.what_without_backtrace() + ")");
-    }
-    const json st = parseJson(agent::readString(*ckpt, "state"), ckptPath);
+    const json st = readCheckpointState(ckptPath);
     config = TrainConfig::fromJson(st.at("config"));
     config.iterations = configIn.iterations;  // the caller decides where the resumed run ends
     config.maxMinutes = configIn.maxMinutes;
@@ -272,15 +201,7 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
   torch::optim::RMSprop optim(model->parameters(), torch::optim::RMSpropOptions(config.learningRate));
 
   if (resume) {
-    torch::serialize::InputArchive mw, ow;
-    ckpt->read("model", mw);
-    model->load(mw);
-    ckpt->read("optimizer", ow);
-    optim.load(ow);
-    torch::Tensor gen;
-    ckpt->read("torch_rng", gen, true);
-    auto generator = at::detail::getDefaultCPUGenerator();
-    generator.set_state(gen);
+    restoreCheckpoint(ckptPath, "model", *model, optim);
     truncateLog(logPath, startIter, false);
     truncateLog(csvPath, startIter, true);
   } else {
@@ -306,16 +227,9 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
   if (!log || !csv) throw IoError("cannot append to " + logPath + " / " + csvPath);
 
   auto saveCheckpoint = [&](int iteration, double seconds) {
-    torch::serialize::OutputArchive ar, mw, ow;
-    model->save(mw);
-    optim.save(ow);
-    ar.write("model", mw);
-    ar.write("optimizer", ow);
-    ar.write("torch_rng", at::detail::getDefaultCPUGenerator().get_state(), true);
-    json st = {{"config", config.toJson()}, {"iteration", iteration}, {"rng", rngState(rng)},
-               {"best_sr", bestSr},         {"best_iteration", bestIter}, {"seconds", seconds}};
-    agent::writeString(ar, "state", st.dump());
-    agent::saveArchiveAtomic(ar, ckptPath);
+    writeCheckpoint(ckptPath, "model", *model, optim,
+                    {{"config", config.toJson()}, {"iteration", iteration}, {"rng", rngState(rng)},
+                     {"best_sr", bestSr}, {"best_iteration", bestIter}, {"seconds", seconds}});
   };
   auto agentMeta = [&](int iteration, const navgraph::MetricSummary* val) {
     json m = {{"policy", policyName(config.policy)}, {"iteration", iteration}, {"train_config", config.toJson()}};

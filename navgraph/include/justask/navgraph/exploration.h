@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "justask/navgraph/path_sampling.h"
 #include "justask/navgraph/r2r_tasks.h"
 #include "justask/navgraph/trajectory.h"
 
@@ -64,5 +65,20 @@ void writeInteractionLog(const std::string& path, const std::vector<InteractionR
 /// episode logged again (e.g. by another policy) gets `<instr_id>_r<k>`.
 TaskSet augmentedTasks(const std::vector<InteractionRecord>& log, size_t limit = 0,
                        const NavGraphSet* graphs = nullptr);
+
+struct PathSampleOptions {
+  size_t count = 0;   ///< paths in all
+  PathLimits limits;  ///< R2R's by default
+  uint64_t seed = 1;
+};
+
+/// The pre-exploration paths (Tan et al. 2019): `count` shortest paths in the new
+/// environment's `scans`, taken in turn, each (start, goal) pair at most once and never a pair
+/// of `excluded` (the evaluation tasks) in either direction. Tasks have path ids
+/// `pre_<k>` (k from 1), a uniform start heading and no instructions (`speaker describe` writes
+/// them). Deterministic from the seed. Throws InvalidArgument naming the scans when they
+/// hold fewer than `count` such paths.
+TaskSet samplePaths(const NavGraphSet& graphs, const std::vector<std::string>& scans, const PathSampleOptions& options,
+                    const TaskSet& excluded);
 
 }  // namespace justask::navgraph

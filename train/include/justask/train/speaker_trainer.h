@@ -51,11 +51,15 @@ struct SpeakerTrainSummary {
 };
 
 /// Trains on `train` (teacher forcing, cross entropy) into `outDir`: log.csv (iteration,
-/// loss, seconds, val_bleu), best.pt (best validation BLEU; the last weights without
-/// validation) and last.pt.
+/// loss, seconds, val_bleu), checkpoint.pt (weights, Adam state, iteration, options, RNG;
+/// written at every validation and at the end), best.pt (best validation BLEU; the last
+/// weights without validation) and last.pt. `resume` continues from checkpoint.pt with the
+/// same batches and RNG as an uninterrupted run (the options come from the checkpoint, except
+/// iterations, maxMinutes and threads).
 SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& options, const AgentWorld& world,
                                  const std::vector<agent::EnvEpisode>& train, const navgraph::TaskSet* valTasks,
-                                 const navgraph::Vocab& vocab, const std::string& outDir, bool progress);
+                                 const navgraph::Vocab& vocab, const std::string& outDir, bool progress,
+                                 bool resume = false);
 
 /// One generated instruction per task (greedy decoding), in task order.
 std::vector<std::string> describePaths(agent::Speaker& speaker, const AgentWorld& world, const navgraph::TaskSet& tasks,

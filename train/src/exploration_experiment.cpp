@@ -1,0 +1,190 @@
+#include "justask/train/exploration_experiment.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "justask/agent/model_io.h"
+#include "justask/core/error.h"
+#include "justask/core/file_util.h"
+#include "justask/train/experiments.h"
+#include "justask/train/speaker_trainer.h"
+
+namespace justask::train {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// trainAgent writes last.pt only when a run ends (its iterations done or its time up).
+bool finishedRun(const std::string& run) { return fs::exists(joinPath(run, "last.pt")); }
+
+/// The first `n` tasks of `all` (each with one instruction: one episode per task).
+navgraph::TaskSet firstTasks(const navgraph::TaskSet& all, size_t n) {
+  navgraph::TaskSet out;
+  for (size_t i = 0; i < n && i < all.tasks().size(); ++i) out.add(all.tasks()[i]);
+  return out;
+}
+
+json evaluateOnTb(agent::EnvDropModel& model, const AgentWorld& world, const std::vector<agent::EnvEpisode>& eps,
+                  const navgraph::TaskSet& tb, uint64_t seed) {
+  EvalOptions o;
+  o.seed = seed;
+  model->eval();
+  return resultRow(o, 0, evaluateAgent(model, world, eps, tb, o).summary);
+}
+
+}  // namespace
+
+std::vector<std::string> parseExplorationMethods(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  for (std::string m; std::getline(ss, m, ',');) {
+    if (m != "hge" && m != "hge_il" && m != "pre") {
+      throw InvalidArgument("--methods: unknown method '" + m + "' (hge, hge_il or pre)");
+    }
+    out.push_back(m);
+  }
+  if (out.empty()) throw InvalidArgument("--methods: no method given");
+  return out;
+}
+
+json explorationExperiment(const ExplorationOptions& o, const ExplorationInputs& in, const navgraph::TaskSet& newEnv,
+                           const std::string& runs, bool progress) {
+  if (o.sizes.empty()) throw InvalidArgument("exploration: no sizes given");
+  fs::create_directories(runs);
+  const auto& graphs = *in.world.graphs;
+  const auto& vocab = *in.vocab;
+
+  // 1. T_a / T_b.
+  const auto [ta, tb] = navgraph::splitTasks(newEnv, o.split, o.seed);
+  ta.save(joinPath(runs, "Ta.json"));
+  tb.save(joinPath(runs, "Tb.json"));
+  const auto tbEpisodes = agent::prepareEpisodes(tb, graphs, vocab, o.fineTune.model.maxInstructionLength);
+  in.world.features.requireScans(tbEpisodes);
+
+  // 2. The asking agent explores T_a.
+  const std::string logFile = joinPath(runs, "exploration.jsonl");
+  std::vector<navgraph::InteractionRecord> log;
+  if (fs::exists(logFile)) {
+    log = navgraph::readInteractionLog(logFile);
+  } else {
+    const auto taEpisodes = agent::prepareEpisodes(ta, graphs, vocab, in.asa->config().maxInstructionLength);
+    in.world.features.requireScans(taEpisodes);
+    EvalOptions eo;
+    eo.policy = Policy::ASA;
+    eo.noise = o.exploreNoise;
+    eo.seed = o.seed;
+    agent::EnvDropModel asa = in.asa;  // a module holder: the same weights
+    asa->eval();
+    log = interactionLog(evaluateAgent(asa, in.world, taEpisodes, ta, eo), ta, "asa");
+    navgraph::writeInteractionLog(logFile, log);
+  }
+  size_t reached = 0, questions = 0;
+  for (const auto& r : log) {
+    reached += r.reachedGoal.value_or(false);
+    questions += r.questions.size();
+  }
+
+  // 3. The two kinds of augmented data.
+  const navgraph::TaskSet hgeAll = navgraph::augmentedTasks(log, 0, &graphs);
+  hgeAll.save(joinPath(runs, "hge_tasks.json"));
+  // Sizes above the usable HGE episodes become that number, so both methods always train on
+  // equally many episodes.
+  const size_t available = hgeAll.tasks().size();
+  if (available == 0) throw InvalidArgument("exploration: no usable episode in " + logFile + " (none reached the goal)");
+  std::vector<size_t> sizes, clamped;
+  for (size_t s : o.sizes) {
+    if (s > available) clamped.push_back(s);
+    sizes.push_back(std::min(s, available));
+  }
+  std::sort(sizes.begin(), sizes.end());
+  sizes.erase(std::unique(sizes.begin(), sizes.end()), sizes.end());
+  const size_t largest = sizes.back();
+  const bool wantPre = std::find(o.methods.begin(), o.methods.end(), "pre") != o.methods.end();
+  navgraph::TaskSet preAll;
+  const std::string preFile = joinPath(runs, "pre_tasks.json");
+  if (wantPre) {
+    if (fs::exists(preFile)) preAll = navgraph::TaskSet::load(preFile, &graphs);
+    if (preAll.tasks().size() < largest) {
+      std::vector<std::string> scans;
+      for (const auto& t : tb.tasks()) {
+        if (std::find(scans.begin(), scans.end(), t.scan) == scans.end()) scans.push_back(t.scan);
+      }
+      navgraph::PathSampleOptions po;
+      po.count = largest;
+      po.seed = o.seed;
+      const navgraph::TaskSet paths = navgraph::samplePaths(graphs, scans, po, newEnv);
+      agent::Speaker speaker = in.speaker;
+      speaker->eval();
+      const auto words = describePaths(speaker, in.world, paths, vocab);
+      preAll = navgraph::TaskSet();
+      for (size_t i = 0; i < words.size(); ++i) {
+        auto t = paths.tasks()[i];
+        t.instructions = {words[i]};
+        preAll.add(std::move(t));
+      }
+      preAll.save(preFile);
+    }
+  }
+
+  json result = {{"experiment", "exploration"},
+                 {"split_kind", navgraph::splitKindName(o.split)},
+                 {"ta_episodes", ta.episodes().size()},
+                 {"tb_episodes", tb.episodes().size()},
+                 {"exploration",
+                  {{"episodes", log.size()},
+                   {"reached", reached},
+                   {"usable", hgeAll.tasks().size()},
+                   {"questions", log.empty() ? 0.0 : double(questions) / double(log.size())},
+                   {"noise", o.exploreNoise}}},
+                 {"hge_available", available},
+                 {"clamped_sizes", clamped},
+                 {"iterations", o.fineTune.iterations},
+                 {"seed", o.seed}};
+  json rows = json::array();
+
+  // 5. The base agent on T_b, then each fine-tuned agent.
+  {
+    auto base = agent::loadAgent(in.baseFile);
+    json r = evaluateOnTb(base.model, in.world, tbEpisodes, tb, o.seed);
+    r["method"] = "base";
+    r["size"] = 0;
+    rows.push_back(r);
+    if (progress) std::printf("base on T_b: SR %.3f\n", r["sr"].get<double>());
+  }
+  for (size_t size : sizes) {
+    for (const auto& m : o.methods) {
+      const std::string run = joinPath(runs, m + "_" + std::to_string(size));
+      const navgraph::TaskSet tasks = firstTasks(m == "pre" ? preAll : hgeAll, size);
+      if (!finishedRun(run)) {
+        fs::create_directories(run);
+        tasks.save(joinPath(run, "tasks.json"));  // what this run is trained on
+        TrainConfig cfg = o.fineTune;
+        cfg.policy = Policy::Base;
+        cfg.reinforce = m != "hge_il";  // hge, pre: imitation + A2C; hge_il: imitation only
+        if (m == "hge_il") cfg.mlWeight = 1;
+        if (cfg.mlWeight <= 0) cfg.mlWeight = 0.2;
+        cfg.seed = o.seed;
+        TrainData data;
+        data.world = in.world;
+        data.trainTasks = &tasks;
+        data.train = agent::prepareEpisodes(tasks, graphs, vocab, cfg.model.maxInstructionLength);
+        const bool resume = fs::exists(joinPath(run, "checkpoint.pt"));  // killed before the end
+        trainAgent(cfg, data, run, resume, resume ? "" : in.baseFile, progress);
+      }
+      auto tuned = agent::loadAgent(joinPath(run, "last.pt"));
+      json r = evaluateOnTb(tuned.model, in.world, tbEpisodes, tb, o.seed);
+      r["method"] = m;
+      r["size"] = size;
+      rows.push_back(r);
+      if (progress) std::printf("%s %zu on T_b: SR %.3f\n", m.c_str(), size, r["sr"].get<double>());
+    }
+  }
+  result["rows"] = rows;
+  return result;
+}
+
+}  // namespace justask::train
