@@ -69,6 +69,10 @@ std::string commandLine(const CLI::App* c) {
   std::string s = "justask experiment " + c->get_name();
   for (const auto* opt : c->get_options()) {
     if (opt->count() == 0 || opt->get_name() == "--help") continue;
+    if (opt->get_expected_max() == 0) {  // a flag
+      s += " " + opt->get_name();
+      continue;
+    }
     for (const auto& r : opt->results()) s += " " + opt->get_name() + " " + r;
   }
   return s;

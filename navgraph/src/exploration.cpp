@@ -35,15 +35,27 @@ std::pair<TaskSet, TaskSet> splitTasks(const TaskSet& tasks, SplitKind kind, uin
   const size_t target = explorationSize(tasks.episodes().size());
   TaskSet a, b;
   if (kind == SplitKind::Disjoint) {
-    size_t inA = 0;
-    for (const auto& t : tasks.tasks()) {
-      if (inA < target) {
-        inA += t.instructions.size();
-        a.add(t);
-      } else {
-        b.add(t);
-      }
+    // Whole paths, every house's first paths before its later ones: paths are taken in the
+    // order of their relative position within their house (file order among equals), so T_a
+    // holds about the same share of every house even when the file is grouped by house.
+    const auto& all = tasks.tasks();
+    std::unordered_map<std::string, size_t> perHouse, seen;
+    for (const auto& t : all) ++perHouse[t.scan];
+    std::vector<std::pair<double, size_t>> order;
+    for (size_t i = 0; i < all.size(); ++i) {
+      const size_t k = seen[all[i].scan]++;
+      order.push_back({double(k) / double(perHouse[all[i].scan]), i});
     }
+    std::stable_sort(order.begin(), order.end(),
+                     [](const auto& x, const auto& y) { return x.first < y.first; });
+    std::vector<bool> inA(all.size(), false);
+    size_t taken = 0;
+    for (const auto& [position, i] : order) {
+      if (taken >= target) break;
+      inA[i] = true;
+      taken += all[i].instructions.size();
+    }
+    for (size_t i = 0; i < all.size(); ++i) (inA[i] ? a : b).add(all[i]);
     return {std::move(a), std::move(b)};
   }
   std::vector<size_t> order(tasks.episodes().size());

@@ -424,7 +424,10 @@ TEST_F(Cli, DemoRunsAndShortestSucceeds) {
   EXPECT_EQ(j["rows"][2]["method"], "pre");
   EXPECT_EQ(j["rows"][4]["size"], j["hge_available"]);
   EXPECT_EQ(j["clamped_sizes"], nlohmann::json::array({100000}));
-  EXPECT_NE(j["command"].get<std::string>().find("experiment exploration"), std::string::npos);
+  const std::string command = j["command"].get<std::string>();
+  EXPECT_NE(command.find("experiment exploration"), std::string::npos) << command;
+  EXPECT_NE(command.find(" --quiet"), std::string::npos) << command;  // a flag, without a value
+  EXPECT_EQ(command.find("--quiet true"), std::string::npos) << command;
   a = run({"experiment", "exploration", "--graphs", conn, "--vocab", vocab, "--features", feats, "--tasks",
            out + "/dataset/tasks/R2R_val_unseen.json", "--base", agents + "procedural_base.pt", "--asa",
            agents + "procedural_asa.pt", "--runs", (dir_ / "exploration").string(), "--out", results});

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <set>
 #include <tuple>
@@ -44,6 +45,24 @@ TEST(Exploration, DisjointSplitSharesHousesNotPaths) {
   for (const auto& s : scansB) shared += scansA.count(s);
   EXPECT_GT(shared, 0u);
   EXPECT_EQ(a.find(tasks.episodes().front().instrId)->instrId, tasks.episodes().front().instrId);
+
+  // A file grouped by house (as generated datasets are): T_a still takes about 64% of every
+  // house, so the two parts share the houses.
+  std::vector<R2RTask> sorted = tasks.tasks();
+  std::stable_sort(sorted.begin(), sorted.end(), [](const R2RTask& x, const R2RTask& y) { return x.scan < y.scan; });
+  TaskSet grouped;
+  for (const auto& t : sorted) grouped.add(t);
+  const auto [ga, gb] = splitTasks(grouped, SplitKind::Disjoint);
+  EXPECT_EQ(ga.episodes().size(), a.episodes().size());
+  std::map<std::string, std::pair<size_t, size_t>> perHouse;  // paths in T_a, T_b
+  for (const auto& t : ga.tasks()) ++perHouse[t.scan].first;
+  for (const auto& t : gb.tasks()) ++perHouse[t.scan].second;
+  for (const auto& [scan, c] : perHouse) {
+    const size_t total = c.first + c.second;
+    if (total < 4) continue;
+    EXPECT_GT(c.second, 0u) << scan;
+    EXPECT_NEAR(double(c.first) / double(total), 0.64, 0.2) << scan << ": " << c.first << " of " << total;
+  }
 }
 
 TEST(Exploration, RandomSplitPermutesInstructions) {

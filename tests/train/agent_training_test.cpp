@@ -448,7 +448,8 @@ TEST(Exploration, HumanGuidedAgainstPreExplorationRunsAndResumes) {
   justask::writeFileAtomic(dir + "/exploration.json", j.dump());
   const std::string html = renderReport(dir, "exploration");
   EXPECT_NE(html.find("Figure 5"), std::string::npos);
-  EXPECT_NE(html.find("pre-exploration (disjoint)"), std::string::npos);
+  EXPECT_NE(html.find("pre-exploration"), std::string::npos);
+  EXPECT_NE(html.find("exploration.json (disjoint split)"), std::string::npos);
   EXPECT_NE(messageOf<InvalidArgument>([] { parseExplorationMethods("hge,bt"); }).find("'bt'"), std::string::npos);
 }
 

@@ -183,8 +183,8 @@ std::string renderReport(const std::string& dir, const std::string& title) {
       }
     }
   }
-  // Figure 5: SR on T_b against the augmented size, one series per method of each exploration run.
-  std::vector<Series> fig5;
+  // Figure 5: SR on T_b against the augmented size, one plot per exploration results file.
+  std::vector<std::string> fig5;
   for (const auto& [name, j] : results) {
     if (j["experiment"] != "exploration") continue;
     std::map<std::string, Series> byMethod;
@@ -198,12 +198,14 @@ std::string renderReport(const std::string& dir, const std::string& title) {
       }
       lo = std::min(lo, size), hi = std::max(hi, size);
       auto& s = byMethod[m];
-      s.name = (m == "hge" ? "human-guided exploration" : m == "hge_il" ? "HGE, imitation only" : m == "pre" ? "pre-exploration" : m) +
-               std::string(" (") + j.value("split_kind", std::string("?")) + ")";
+      s.name = m == "hge" ? "human-guided exploration" : m == "hge_il" ? "HGE, imitation only" : m == "pre" ? "pre-exploration" : m;
       s.points.push_back({size, y});
     }
-    for (auto& [m, s] : byMethod) fig5.push_back(s);
-    if (base >= 0 && lo <= hi) fig5.push_back({"base agent", {{lo, base}, {hi, base}}, {}});
+    std::vector<Series> series;
+    for (auto& [m, s] : byMethod) series.push_back(s);
+    if (base >= 0 && lo <= hi) series.push_back({"base agent", {{lo, base}, {hi, base}}, {}});
+    fig5.push_back(svgPlot("Figure 5: SR on T_b, " + name + " (" + j.value("split_kind", std::string("?")) + " split)",
+                           "augmented episodes", "SR", series));
   }
   std::vector<Series> fig4;
   if (!mc.points.empty()) fig4.push_back(mc);
@@ -212,8 +214,9 @@ std::string renderReport(const std::string& dir, const std::string& title) {
   if (!mcNoise.points.empty()) noise.push_back(mcNoise);
   if (!asaNoise.points.empty()) noise.push_back(asaNoise);
   if (!fig5.empty()) {
-    h << "<h2>Exploring a new environment</h2><div class=\"plots\">"
-      << svgPlot("Success rate on T_b vs augmented size (Figure 5)", "augmented episodes", "SR", fig5) << "</div>";
+    h << "<h2>Exploring a new environment</h2><div class=\"plots\">";
+    for (const auto& plot : fig5) h << plot;
+    h << "</div>";
   }
   if (!fig4.empty() || !noise.empty()) {
     h << "<h2>Asking</h2><div class=\"plots\">";

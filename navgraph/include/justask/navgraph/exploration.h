@@ -26,8 +26,10 @@ std::string splitKindName(SplitKind kind);
 /// Episodes in T_a for a split of `episodes`: the paper's 1500, or 64% on smaller splits.
 size_t explorationSize(size_t episodes);
 
-/// Splits `tasks` into T_a (about `explorationSize` episodes) and T_b (the rest).
-/// Disjoint: whole paths in file order until T_a is full. Random: the episodes shuffled with
+/// Splits `tasks` into T_a (about `explorationSize` episodes) and T_b (the rest), each in file
+/// order. Disjoint: whole paths until T_a is full, each house's first paths before its later
+/// ones (paths ordered by their relative position within their house), so that T_a and T_b
+/// share the houses even when the file is grouped by house. Random: the episodes shuffled with
 /// `seed`; each output task then holds one instruction, with path id `<path_id>_<k>` (so the
 /// episode `<path_id>_<k>` becomes `<path_id>_<k>_0`).
 std::pair<TaskSet, TaskSet> splitTasks(const TaskSet& tasks, SplitKind kind, uint64_t seed = 1);
