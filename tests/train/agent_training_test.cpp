@@ -377,14 +377,10 @@ TEST(Exploration, HumanGuidedAgainstPreExplorationRunsAndResumes) {
   Fixture f(6);
   const std::string dir = freshDir("exploration_experiment");
   TrainConfig c = f.tinyConfig();
-  c.iterations = 150;
+  c.iterations = 20;
   c.mlWeight = 1;
-  c.reinforce = false;  // imitation overfits the paths: the ASA agent then reaches most goals
+  c.reinforce = false;
   trainAgent(c, f.data(), dir + "/base", false, "", false);
-  TrainConfig a = f.tinyConfig();
-  a.policy = Policy::ASA;
-  a.iterations = 3;
-  trainAgent(a, f.data(), dir + "/asa", false, dir + "/base/last.pt", false);
   train::SpeakerTrainOptions so;
   so.model.hidden = 32;
   so.model.wordEmbedding = 16;
@@ -401,16 +397,35 @@ TEST(Exploration, HumanGuidedAgainstPreExplorationRunsAndResumes) {
   in.world = f.world;
   in.vocab = &f.vocab;
   in.baseFile = dir + "/base/last.pt";
-  in.asa = agent::loadAgent(dir + "/asa/last.pt").model;
+  in.asa = agent::loadAgent(dir + "/base/last.pt").model;  // not used: the log below is there
   in.speaker = agent::loadSpeaker(dir + "/speaker/last.pt").speaker;
   const std::string runs = dir + "/runs";
+  // T_a explored by a person who was asked once per episode and walked the path: the log is
+  // reused as it is, as a person's session would be (the CLI test lets the ASA agent explore).
+  const auto [ta, tbExpected] = navgraph::splitTasks(f.tasks, navgraph::SplitKind::Disjoint, o.seed);
+  std::vector<navgraph::InteractionRecord> session;
+  for (const auto& e : ta.episodes()) {
+    const auto& t = ta.task(e);
+    navgraph::InteractionRecord r;
+    r.instrId = e.instrId;
+    r.scan = t.scan;
+    r.instruction = ta.instruction(e);
+    r.policy = "person";
+    for (const auto& vp : t.path) r.states.push_back({vp, t.heading, 0.0});
+    r.questions.push_back({0, t.path[0], t.heading, t.path[1], 1, ""});
+    r.reachedGoal = true;
+    session.push_back(r);
+  }
+  std::filesystem::create_directories(runs);
+  navgraph::writeInteractionLog(runs + "/exploration.jsonl", session);
   const auto j = explorationExperiment(o, in, f.tasks, runs, false);
 
   EXPECT_EQ(j["experiment"], "exploration");
   EXPECT_EQ(j["ta_episodes"].get<size_t>() + j["tb_episodes"].get<size_t>(), f.tasks.episodes().size());
   EXPECT_EQ(j["clamped_sizes"], nlohmann::json::array({100000}));
   const size_t available = j["hge_available"].get<size_t>();
-  ASSERT_GT(available, 3u);
+  ASSERT_EQ(available, ta.episodes().size());  // every episode of the session moved and arrived
+  EXPECT_EQ(j["exploration"]["questions"], 1.0);
   ASSERT_EQ(j["rows"].size(), 10u);  // base, then 3 methods at sizes 1, 3 and all usable episodes
   EXPECT_EQ(j["rows"][0]["method"], "base");
   EXPECT_EQ(j["rows"][6]["method"], "pre");
@@ -423,6 +438,12 @@ TEST(Exploration, HumanGuidedAgainstPreExplorationRunsAndResumes) {
   // scans, with the speaker's instructions.
   const auto log = navgraph::readInteractionLog(runs + "/exploration.jsonl");
   EXPECT_EQ(log.size(), j["ta_episodes"].get<size_t>());
+  const auto hge = navgraph::TaskSet::load(runs + "/hge_tasks.json");
+  ASSERT_EQ(hge.tasks().size(), ta.episodes().size());
+  for (size_t i = 0; i < hge.tasks().size(); ++i) {
+    EXPECT_EQ(hge.tasks()[i].path, ta.task(ta.episodes()[i]).path) << i;
+    EXPECT_EQ(hge.tasks()[i].instructions.at(0), ta.instruction(ta.episodes()[i])) << i;
+  }
   const auto tb = navgraph::TaskSet::load(runs + "/Tb.json");
   std::set<std::string> tbScans;
   for (const auto& t : tb.tasks()) tbScans.insert(t.scan);
