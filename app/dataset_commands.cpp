@@ -1,6 +1,5 @@
 // `justask tasks generate` and `justask dataset generate`.
 
-#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -114,11 +113,7 @@ void addTasksCommand(CLI::App& app) {
   sample->add_option("--seed", so->seed, "Seed")->capture_default_str();
   sample->add_option("--out", *sOut, "R2R task file to write (no instructions: `speaker describe` adds them)")->required();
   sample->callback([=] {
-    std::vector<std::string> scans;
-    const TaskSet from = TaskSet::load(*scansFrom);
-    for (const auto& t : from.tasks()) {
-      if (std::find(scans.begin(), scans.end(), t.scan) == scans.end()) scans.push_back(t.scan);
-    }
+    const std::vector<std::string> scans = TaskSet::load(*scansFrom).scans();
     const auto graphs = NavGraphSet::load(*sGraphs, scans);
     TaskSet excluded;
     for (const auto& f : *excludeFiles) {

@@ -46,6 +46,7 @@ void printRows(const nlohmann::json& j) {
   std::printf("%-22s %5s %6s %6s %6s %9s %6s\n", "setting", "C", "SR", "SPL", "NE", "questions", "ask%");
   for (const auto& r : j["rows"]) {
     std::string s = r["policy"].get<std::string>();
+    if (r.contains("method")) s = r["method"].get<std::string>() + " " + std::to_string(r["size"].get<size_t>());
     if (r.contains("epsilon")) s += " eps=" + std::to_string(r["epsilon"].get<double>()).substr(0, 4);
     if (r.contains("ask_reward")) s += " r_ask=" + std::to_string(r["ask_reward"].get<double>()).substr(0, 4);
     std::printf("%-22s %5.2f %6.3f %6.3f %6.2f %9.2f %6.1f\n", s.c_str(), r["noise"].get<double>(),
@@ -252,19 +253,8 @@ void addExperimentCommand(CLI::App& app) {
         in.speaker = loadMatchingSpeaker(*speaker, w).speaker;
       }
       const auto env = navgraph::TaskSet::load(o->tasks, w.world.graphs.get());
-      auto j = train::explorationExperiment(eo, in, env, *runs, !*quiet);
-      j["split"] = o->tasks;
-      j["agent"] = *base + "," + *asa + (speaker->empty() ? "" : "," + *speaker);
-      j["command"] = commandLine(c);
-      const auto parent = std::filesystem::path(o->out).parent_path();
-      if (!parent.empty()) std::filesystem::create_directories(parent);
-      writeFileAtomic(o->out, j.dump(2) + "\n");
-      std::printf("%-8s %6s %6s %6s %6s\n", "method", "size", "SR", "SPL", "NE");
-      for (const auto& r : j["rows"]) {
-        std::printf("%-8s %6zu %6.3f %6.3f %6.2f\n", r["method"].get<std::string>().c_str(), r["size"].get<size_t>(),
-                    r["sr"].get<double>(), r["spl"].get<double>(), r["ne"].get<double>());
-      }
-      std::printf("results: %s\n", o->out.c_str());
+      finish(train::explorationExperiment(eo, in, env, *runs, !*quiet), *o,
+             *base + "," + *asa + (speaker->empty() ? "" : "," + *speaker), commandLine(c));
     });
   }
 }

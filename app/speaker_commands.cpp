@@ -81,15 +81,9 @@ void addSpeakerCommand(CLI::App& app) {
       World world = loadWorld(*w);
       auto s = loadMatchingSpeaker(*file, world);
       const auto tasks = navgraph::TaskSet::load(*tasksFile, world.world.graphs.get());
-      const auto words = train::describePaths(s.speaker, world.world, tasks, world.vocab);
-      navgraph::TaskSet outTasks;
-      for (size_t i = 0; i < words.size(); ++i) {
-        auto t = tasks.tasks()[i];
-        t.instructions = {words[i]};
-        outTasks.add(std::move(t));
-      }
-      outTasks.save(*out);
-      std::printf("%zu paths described -> %s\n", words.size(), out->c_str());
+      const auto described = train::describedTasks(s.speaker, world.world, tasks, world.vocab);
+      described.save(*out);
+      std::printf("%zu paths described -> %s\n", described.tasks().size(), out->c_str());
     });
   }
 }

@@ -131,6 +131,15 @@ std::vector<std::string> TaskSet::allInstructions() const {
   return out;
 }
 
+std::vector<std::string> TaskSet::scans() const {
+  std::vector<std::string> out;
+  std::unordered_set<std::string> seen;
+  for (const auto& t : tasks_) {
+    if (seen.insert(t.scan).second) out.push_back(t.scan);
+  }
+  return out;
+}
+
 void TaskSet::save(const std::string& path) const {
   json root = json::array();
   for (const auto& t : tasks_) {

@@ -44,6 +44,12 @@ TEST(Exploration, DisjointSplitSharesHousesNotPaths) {
   size_t shared = 0;
   for (const auto& s : scansB) shared += scansA.count(s);
   EXPECT_GT(shared, 0u);
+  std::set<std::string> all(scansA);
+  all.insert(scansB.begin(), scansB.end());
+  const auto scans = tasks.scans();  // each once, in order of first appearance
+  EXPECT_EQ(scans.size(), all.size());
+  EXPECT_EQ(std::set<std::string>(scans.begin(), scans.end()), all);
+  EXPECT_EQ(scans.front(), tasks.tasks().front().scan);
   EXPECT_EQ(a.find(tasks.episodes().front().instrId)->instrId, tasks.episodes().front().instrId);
 
   // A file grouped by house (as generated datasets are): T_a still takes about 64% of every

@@ -28,6 +28,15 @@ using namespace justask::train;
 using justask::testing::freshDir;
 using justask::testing::messageOf;
 
+// The first two columns (iteration, loss) of every line of a run's log.csv: what a resumed
+// run must repeat exactly (the seconds differ).
+std::vector<std::string> iterationAndLoss(const std::string& csv) {
+  std::ifstream in(csv);
+  std::vector<std::string> out;
+  for (std::string l; std::getline(in, l);) out.push_back(l.substr(0, l.find(",", l.find(",") + 1)));
+  return out;
+}
+
 // The first `paths` tasks of val_seen with their scans.
 struct Fixture {
   std::shared_ptr<const navgraph::NavGraphSet> graphs;
@@ -254,13 +263,7 @@ TEST(AgentTraining, ResumeAfterAStopEqualsAnUninterruptedRun) {
   }
   EXPECT_EQ(justask::readFile(full + "/log.csv").size() > 0, true);
   // Same log lines except the wall-clock seconds: compare the iteration and loss columns.
-  auto lines = [](const std::string& path) {
-    std::ifstream in(path);
-    std::vector<std::string> out;
-    for (std::string l; std::getline(in, l);) out.push_back(l.substr(0, l.find(",", l.find(",") + 1)));
-    return out;
-  };
-  EXPECT_EQ(lines(full + "/log.csv"), lines(part + "/log.csv"));
+  EXPECT_EQ(iterationAndLoss(full + "/log.csv"), iterationAndLoss(part + "/log.csv"));
 }
 
 TEST(AgentTraining, ExperimentsWriteRowsAndTheReportPlotsThem) {
@@ -500,14 +503,8 @@ TEST(Speaker, ResumeAfterAStopEqualsAnUninterruptedRun) {
   auto b = agent::loadSpeaker(part + "/last.pt").speaker->named_parameters();
   ASSERT_EQ(a.size(), b.size());
   for (const auto& p : a) EXPECT_LE((p.value() - b[p.key()]).abs().max().item<double>(), 1e-6) << p.key();
-  auto losses = [](const std::string& path) {  // iteration and loss columns (not the seconds)
-    std::ifstream in(path);
-    std::vector<std::string> out;
-    for (std::string l; std::getline(in, l);) out.push_back(l.substr(0, l.find(",", l.find(",") + 1)));
-    return out;
-  };
-  EXPECT_EQ(losses(full + "/log.csv").size(), 7u);
-  EXPECT_EQ(losses(full + "/log.csv"), losses(part + "/log.csv"));
+  EXPECT_EQ(iterationAndLoss(full + "/log.csv").size(), 7u);
+  EXPECT_EQ(iterationAndLoss(full + "/log.csv"), iterationAndLoss(part + "/log.csv"));
   EXPECT_NE(messageOf<IoError>([&] {
               trainSpeaker(o, f.world, f.episodes, &f.tasks, f.vocab, freshDir("speaker_none"), false, true);
             }).find("checkpoint.pt"),

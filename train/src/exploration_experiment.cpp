@@ -109,23 +109,11 @@ json explorationExperiment(const ExplorationOptions& o, const ExplorationInputs&
   if (wantPre) {
     if (fs::exists(preFile)) preAll = navgraph::TaskSet::load(preFile, &graphs);
     if (preAll.tasks().size() < largest) {
-      std::vector<std::string> scans;
-      for (const auto& t : tb.tasks()) {
-        if (std::find(scans.begin(), scans.end(), t.scan) == scans.end()) scans.push_back(t.scan);
-      }
       navgraph::PathSampleOptions po;
       po.count = largest;
       po.seed = o.seed;
-      const navgraph::TaskSet paths = navgraph::samplePaths(graphs, scans, po, newEnv);
-      agent::Speaker speaker = in.speaker;
-      speaker->eval();
-      const auto words = describePaths(speaker, in.world, paths, vocab);
-      preAll = navgraph::TaskSet();
-      for (size_t i = 0; i < words.size(); ++i) {
-        auto t = paths.tasks()[i];
-        t.instructions = {words[i]};
-        preAll.add(std::move(t));
-      }
+      agent::Speaker speaker = in.speaker;  // a module holder: the same weights
+      preAll = describedTasks(speaker, in.world, navgraph::samplePaths(graphs, tb.scans(), po, newEnv), vocab);
       preAll.save(preFile);
     }
   }

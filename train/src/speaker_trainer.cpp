@@ -94,6 +94,18 @@ std::vector<std::string> describePaths(agent::Speaker& speaker, const AgentWorld
   return out;
 }
 
+navgraph::TaskSet describedTasks(agent::Speaker& speaker, const AgentWorld& world, const navgraph::TaskSet& tasks,
+                                 const navgraph::Vocab& vocab) {
+  const auto words = describePaths(speaker, world, tasks, vocab);
+  navgraph::TaskSet out;
+  for (size_t i = 0; i < words.size(); ++i) {
+    auto t = tasks.tasks()[i];
+    t.instructions = {words[i]};
+    out.add(std::move(t));
+  }
+  return out;
+}
+
 double speakerBleu(agent::Speaker& speaker, const AgentWorld& world, const navgraph::TaskSet& tasks,
                    const navgraph::Vocab& vocab) {
   const auto generated = describePaths(speaker, world, tasks, vocab);

@@ -54,6 +54,8 @@ class TaskSet {
   const Episode* find(const std::string& instrId) const;
   /// Every instruction of every task, in file order.
   std::vector<std::string> allInstructions() const;
+  /// The scans of the tasks, each once, in order of first appearance.
+  std::vector<std::string> scans() const;
 
  private:
   std::vector<R2RTask> tasks_;

@@ -65,6 +65,11 @@ SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& options, const Agent
 std::vector<std::string> describePaths(agent::Speaker& speaker, const AgentWorld& world, const navgraph::TaskSet& tasks,
                                        const navgraph::Vocab& vocab);
 
+/// `tasks` with one instruction each, the speaker's (their own instructions are dropped):
+/// pre-exploration's augmented data, `speaker describe`.
+navgraph::TaskSet describedTasks(agent::Speaker& speaker, const AgentWorld& world, const navgraph::TaskSet& tasks,
+                                 const navgraph::Vocab& vocab);
+
 /// Corpus BLEU-4 of the speaker's instruction for each task against all its instructions.
 double speakerBleu(agent::Speaker& speaker, const AgentWorld& world, const navgraph::TaskSet& tasks,
                    const navgraph::Vocab& vocab);
