@@ -76,6 +76,15 @@ struct Fixture {
     return c;
   }
 
+  // Imitation alone (weight 1), long enough to learn the handful of episodes by heart.
+  TrainConfig overfitConfig() const {
+    TrainConfig c = tinyConfig();
+    c.mlWeight = 1.0;
+    c.reinforce = false;
+    c.iterations = 150;
+    return c;
+  }
+
   TrainData data() const {
     TrainData d;
     d.world = world;
@@ -95,10 +104,7 @@ struct Fixture {
 TEST(AgentTraining, ImitationOverfitsAHandfulOfEpisodes) {
   JUSTASK_REQUIRE_SHARED_DATA();
   Fixture f(4);
-  TrainConfig c = f.tinyConfig();
-  c.mlWeight = 1.0;
-  c.reinforce = false;
-  c.iterations = 150;
+  TrainConfig c = f.overfitConfig();
   c.evalEvery = 50;
   const std::string out = freshDir("agent_overfit");
   const auto s = trainAgent(c, f.data(), out, false, "", false);
@@ -216,6 +222,56 @@ TEST(AgentTraining, OracleWithFullNoiseNeverGivesTheShortestPathAction) {
   EXPECT_NE(messageOf<InvalidArgument>([] { agent::Oracle bad(1.5); }), "no error");
 }
 
+TEST(AgentTraining, AskImitationAsksWhereTheAgentsOwnMoveIsWrong) {
+  JUSTASK_REQUIRE_SHARED_DATA();
+  Fixture f(4);
+  TrainConfig c = f.overfitConfig();
+  const std::string out = freshDir("agent_ask_imitation");
+  trainAgent(c, f.data(), out, false, "", false);
+  ASSERT_DOUBLE_EQ(f.eval(out + "/last.pt").summary.successRate, 1.0);
+  std::vector<const agent::EnvEpisode*> batch;
+  for (const auto& e : f.episodes) batch.push_back(&e);
+  RolloutOptions o;
+  o.feedback = Feedback::Teacher;
+  o.policy = Policy::ASA;
+  o.askImitation = true;
+  o.computeLoss = true;
+  auto teacherQuestions = [&](agent::EnvDropModel& model) {
+    std::mt19937_64 rng(1);
+    model->eval();
+    const auto r = rollout(model, f.world, batch, o, rng);
+    EXPECT_TRUE(std::isfinite(r.mlLoss));
+    size_t asks = 0;
+    for (size_t i = 0; i < f.episodes.size(); ++i) {  // questions never change the teacher's path
+      const auto& g = f.graphs->at(f.episodes[i].scan);
+      const auto& t = r.trajectories[i];
+      EXPECT_EQ(t.path.size(), f.episodes[i].path.size());
+      for (size_t k = 0; k < t.path.size() && k < f.episodes[i].path.size(); ++k) {
+        EXPECT_EQ(t.path[k].viewpoint, g.viewpoint(f.episodes[i].path[k]).id);
+      }
+      asks += t.asks.size();
+    }
+    EXPECT_EQ(size_t(r.questions), asks);
+    return r.questions;
+  };
+  // The overfit agent's greedy move is right at every step of the path: no question to imitate.
+  auto trained = agent::loadAgent(out + "/last.pt");
+  EXPECT_EQ(teacherQuestions(trained.model), 0);
+  // An untrained agent is wrong at most steps: the teacher asks there.
+  agent::EnvDropModel fresh(c.model);
+  EXPECT_GT(teacherQuestions(fresh), int(f.episodes.size()));
+  // The sampled rollout's ask loss: a finite, positive cross entropy with a gradient.
+  RolloutOptions so = o;
+  so.feedback = Feedback::Sample;
+  std::mt19937_64 rng(2);
+  fresh->train();
+  const auto s = rollout(fresh, f.world, batch, so, rng);
+  ASSERT_TRUE(s.askLoss.defined());
+  EXPECT_TRUE(std::isfinite(s.askLoss.item<double>()));
+  EXPECT_GT(s.askLoss.item<double>(), 0.0);
+  EXPECT_TRUE(s.askLoss.requires_grad());
+}
+
 TEST(AgentTraining, AskAgentWithALargeAskCostAsksLess) {
   JUSTASK_REQUIRE_SHARED_DATA();
   Fixture f(8);
@@ -223,6 +279,7 @@ TEST(AgentTraining, AskAgentWithALargeAskCostAsksLess) {
     TrainConfig c = f.tinyConfig();
     c.policy = Policy::ASA;
     c.askReward = rAsk;
+    c.askImitation = false;  // the cost's effect through the A2C returns alone
     c.iterations = 60;
     c.mlWeight = 0.2;
     const std::string out = freshDir(name);

@@ -56,6 +56,29 @@ int nearestOnPath(const NavGraph& g, const std::vector<int>& path, int vp) {
   return best;
 }
 
+// ASA imitation: whether action `a` (a candidate index, or n = STOP) is as good as `best`, the
+// teacher's action: the same action, STOP within the success distance, or a move that ends as
+// near the goal as the best move does (another shortest path).
+bool asGoodAs(const NavGraph& g, int vp, int goal, const navgraph::CandidateList& cl, int a, int best,
+              double successDistance) {
+  const int n = int(cl.size());
+  if (a == best) return true;
+  if (a == n) return g.distance(vp, goal) < successDistance;
+  if (best == n) return false;
+  return g.distance(cl[size_t(a)].viewpoint->index, goal) <= g.distance(cl[size_t(best)].viewpoint->index, goal) + 1e-6;
+}
+
+// ASA imitation of asking: the summed binary cross entropy of p(ask) (the full softmax) against
+// `wrong` at rows `askRows` whose ask action is column `askCols`.
+torch::Tensor askCrossEntropy(const torch::Tensor& logits, const std::vector<int64_t>& askRows,
+                              const std::vector<int64_t>& askCols, std::vector<float>& wrong) {
+  if (askRows.empty()) return torch::zeros({});
+  auto lpAsk = torch::log_softmax(logits, 1).index({torch::tensor(askRows), torch::tensor(askCols)});
+  auto y = torch::from_blob(wrong.data(), {int64_t(wrong.size())}).clone();
+  auto lpNot = torch::log1p(-lpAsk.exp().clamp_max(1.0 - 1e-6));
+  return -(y * lpAsk + (1 - y) * lpNot).sum();
+}
+
 }  // namespace
 
 agent::EncodedInstructions encodeBatch(agent::EnvDropModel& model, const std::vector<const EnvEpisode*>& batch) {
@@ -149,6 +172,7 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
   std::vector<StepRecord> steps;
   std::vector<float> bootstrap(static_cast<size_t>(B), 0.0f);
   torch::Tensor mlLoss = torch::zeros({});
+  torch::Tensor askImitationLoss = torch::zeros({});
 
   const int hardCap = o.maxActions + o.maxQuestions + 1;
   for (int t = 0; t < hardCap; ++t) {
@@ -180,7 +204,8 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
       const auto& s = st[size_t(rows[size_t(r)])];
       cands[size_t(r)] = &world.candidates->get(batch[size_t(rows[size_t(r)])]->scan, s.vp, s.headingIndex);
       const int n = int(cands[size_t(r)]->size());
-      const bool canAsk = o.policy == Policy::ASA && !teacher && s.forced < 0 && s.questions < o.maxQuestions;
+      const bool canAsk = o.policy == Policy::ASA && (!teacher || o.askImitation) && s.forced < 0 &&
+                          s.questions < o.maxQuestions;
       if (canAsk) askIndex[size_t(r)] = n + 1;
       K = std::max(K, n + 1 + (canAsk ? 1 : 0));
     }
@@ -217,7 +242,11 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
     // Teacher targets: the episode's own path (STOP at its end), which for R2R tasks is a
     // shortest path and for augmented tasks the trajectory that was traversed; off the path,
     // the next viewpoint on the shortest path to the goal.
-    std::vector<int> target(static_cast<size_t>(R), -100);
+    std::vector<int> target(static_cast<size_t>(R), -100), teacherMove(static_cast<size_t>(R), -100);
+    torch::Tensor logitsDetached;
+    if (teacher && o.askImitation) logitsDetached = logits.detach().contiguous();
+    std::vector<int64_t> askRows, askCols;
+    std::vector<float> wrong;
     for (int r = 0; teacher && r < R; ++r) {
       const auto& s = st[size_t(rows[size_t(r)])];
       const EnvEpisode& e = *batch[size_t(rows[size_t(r)])];
@@ -233,11 +262,30 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
       }
       if (tr < 0) tr = agent::Oracle::shortestAction(world.graphs->at(e.scan), s.vp, e.goal(), cl);
       if (tr < 0) tr = -100;
+      teacherMove[size_t(r)] = tr;
+      // ASA imitation: ask exactly where the agent's own greedy move (STOP included) is wrong.
+      if (tr >= 0 && askIndex[size_t(r)] >= 0) {
+        const float* lg = logitsDetached.data_ptr<float>() + int64_t(r) * logitsDetached.size(1);
+        const int own = int(std::max_element(lg, lg + cl.size() + 1) - lg);
+        const bool w = !asGoodAs(world.graphs->at(e.scan), s.vp, e.goal(), cl, own, tr, o.successDistance);
+        askRows.push_back(r);
+        askCols.push_back(askIndex[size_t(r)]);
+        wrong.push_back(w ? 1.0f : 0.0f);
+        if (w) tr = askIndex[size_t(r)];
+      }
     }
     if (teacher && o.computeLoss) {
-      auto tt = torch::from_blob(target.data(), {R}, torch::kInt).to(torch::kInt64);
+      // Cross entropy of the teacher's move among the moves and STOP (`ask` left out), and of
+      // the ask decision on its own (ASA imitation).
+      auto tt = torch::from_blob(teacherMove.data(), {R}, torch::kInt).to(torch::kInt64);
+      auto moveLogits = logits;
+      if (!askRows.empty()) {
+        moveLogits = logits.index_put(
+            {torch::tensor(askRows), torch::tensor(askCols)}, torch::full({int64_t(askRows.size())}, -1e9f));
+      }
       mlLoss = mlLoss + torch::nn::functional::cross_entropy(
-                            logits, tt, torch::nn::functional::CrossEntropyFuncOptions().ignore_index(-100).reduction(torch::kSum));
+                            moveLogits, tt, torch::nn::functional::CrossEntropyFuncOptions().ignore_index(-100).reduction(torch::kSum));
+      mlLoss = mlLoss + askCrossEntropy(logits, askRows, askCols, wrong);
     }
 
     // The agent's choices.
@@ -252,6 +300,26 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
       if (a2c) {
         rec.logProb = logp.gather(1, pick.unsqueeze(1)).squeeze(1);
         rec.entropy = -(probs * logp.masked_fill(candMask, 0.0)).sum(1);
+      }
+      if (a2c && o.askImitation) {
+        // Where asking is possible: ask exactly where the agent's own greedy move (STOP
+        // included) is not as good as the shortest-path action (binary cross entropy on p(ask)).
+        auto lg = logits.detach().contiguous();
+        for (int r = 0; r < R; ++r) {
+          if (askIndex[size_t(r)] < 0) continue;
+          const EnvEpisode& e = *batch[size_t(rows[size_t(r)])];
+          const auto& cl = *cands[size_t(r)];
+          const NavGraph& g = world.graphs->at(e.scan);
+          const int vp = st[size_t(rows[size_t(r)])].vp;
+          const int best = agent::Oracle::shortestAction(g, vp, e.goal(), cl);
+          if (best < 0) continue;
+          const float* l = lg.data_ptr<float>() + int64_t(r) * K;
+          const int own = int(std::max_element(l, l + cl.size() + 1) - l);
+          askRows.push_back(r);
+          askCols.push_back(askIndex[size_t(r)]);
+          wrong.push_back(asGoodAs(g, vp, e.goal(), cl, own, best, o.successDistance) ? 0.0f : 1.0f);
+        }
+        askImitationLoss = askImitationLoss + askCrossEntropy(logits, askRows, askCols, wrong);
       }
     } else if (!teacher) {
       auto am = logits.argmax(1);
@@ -302,8 +370,9 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
       if (a2c && !policyChoice) rec.pgMask[size_t(r)] = 0.0f;
       const double distBefore = g.distance(s.vp, e.goal());
       if (o.policy == Policy::ASA && a >= 0 && a == askIndex[size_t(r)]) {
-        // A question: the state is kept; the next step executes the answer.
-        s.forced = oracle.answer(g, s.vp, e.goal(), cl, rng);
+        // A question: the state is kept; the next step executes the answer (while imitating,
+        // the teacher's move).
+        s.forced = teacher ? teacherMove[size_t(r)] : oracle.answer(g, s.vp, e.goal(), cl, rng);
         ++s.questions;
         ++result.questions;
         traj.asks.push_back({int(traj.path.size()) - 1, g.viewpoint(s.vp).id,
@@ -385,6 +454,9 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
     result.criticLoss = critic.item<double>() / total;
     result.entropy = ent.item<double>() / total;
     result.meanReward = rewardSum / B;
+    if (o.askImitation) {
+      result.askLoss = askImitationLoss / double(B);
+    }
   }
   return result;
 }

@@ -40,6 +40,7 @@ nlohmann::json TrainConfig::toJson() const {
           {"max_actions", maxActions},
           {"ask_reward", askReward},
           {"shaping", shaping},
+          {"ask_imitation", askImitation},
           {"max_questions", maxQuestions},
           {"noise", noise},
           {"eval_every", evalEvery},
@@ -91,6 +92,7 @@ TrainConfig TrainConfig::fromJson(const nlohmann::json& j, TrainConfig c) {
     else if (k == "max_actions") integer(c.maxActions, 1);
     else if (k == "ask_reward") number(c.askReward, -1e6, 1e6);
     else if (k == "shaping") boolean(c.shaping);
+    else if (k == "ask_imitation") boolean(c.askImitation);
     else if (k == "max_questions") integer(c.maxQuestions, 0);
     else if (k == "noise") number(c.noise, 0, 1);
     else if (k == "eval_every") integer(c.evalEvery, 1);
@@ -132,6 +134,8 @@ IterationResult trainIteration(agent::EnvDropModel& model, torch::optim::Optimiz
   teacherOpt.policy = config.policy;
   teacherOpt.maxActions = config.maxActions;
   teacherOpt.computeLoss = true;
+  teacherOpt.maxQuestions = config.maxQuestions;
+  teacherOpt.askImitation = config.policy == Policy::ASA && config.askImitation;
   RolloutOptions sampleOpt = teacherOpt;
   sampleOpt.feedback = Feedback::Sample;
   sampleOpt.askReward = config.askReward;
@@ -152,6 +156,7 @@ IterationResult trainIteration(agent::EnvDropModel& model, torch::optim::Optimiz
   if (config.reinforce) {
     r.sample = rollout(model, world, batch, enc, sampleOpt, rng);
     loss = loss + r.sample.loss;
+    if (r.sample.askLoss.defined()) loss = loss + r.sample.askLoss * config.mlWeight;
   }
   loss.backward();
   torch::nn::utils::clip_grad_norm_(model->parameters(), config.gradClip);

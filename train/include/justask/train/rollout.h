@@ -43,6 +43,14 @@ struct RolloutOptions {
   int maxQuestions = 10;   ///< per episode (ASA and MC)
   double askReward = 0.1;  ///< r_ask: the cost of one question (ASA training)
   bool shaping = false;    ///< DIS + DEV in the critic target (ASA training)
+  /// ASA imitation of asking. The agent's own greedy action is "wrong" where it is not as good
+  /// as the shortest-path action (another move ending as near the goal, or STOP within
+  /// successDistance, is as good). Teacher forcing: the cross entropy of the teacher's move
+  /// among the moves and STOP (ask left out) plus the binary cross entropy of p(ask) against
+  /// "wrong" where asking is possible; the rollout asks at the wrong states and the teacher's
+  /// move follows as the answer. Sampling (with computeLoss): `askLoss`, the same binary cross
+  /// entropy at every state (its own, possibly off the path) where asking is possible.
+  bool askImitation = false;
   double gamma = 0.9;
   double entropyWeight = 0.01;
   double successDistance = 3.0;
@@ -51,6 +59,8 @@ struct RolloutOptions {
 
 struct RolloutResult {
   torch::Tensor loss;  ///< defined with computeLoss: summed CE / batch (Teacher) or the A2C loss (Sample)
+  /// Sample with askImitation: the summed binary cross entropy of asking / batch.
+  torch::Tensor askLoss;
   double policyLoss = 0, criticLoss = 0, entropy = 0, meanReward = 0, mlLoss = 0;
   int questions = 0;   ///< over the batch
   std::vector<navgraph::Trajectory> trajectories;

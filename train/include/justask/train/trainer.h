@@ -30,6 +30,7 @@ struct TrainConfig {
   int maxActions = 35;
   double askReward = 0.1;        ///< ASA: r_ask
   bool shaping = true;           ///< ASA: DIS + DEV in the critic target
+  bool askImitation = false;     ///< ASA: also imitate asking where the agent's own move is wrong
   int maxQuestions = 10;
   double noise = 0.0;            ///< oracle noise while training
   int evalEvery = 500;           ///< iterations between validations (and checkpoints)
