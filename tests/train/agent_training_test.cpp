@@ -369,7 +369,10 @@ TEST(AgentTraining, ConfigErrorsNameTheKey) {
             std::string::npos);
   EXPECT_NE(messageOf<InvalidArgument>([] { TrainConfig::fromJson({{"policy", "mc"}}); }).find("test-time"),
             std::string::npos);
-  const auto c = TrainConfig::fromJson({{"ask_reward", 0.3}, {"policy", "asa"}});
+  EXPECT_NE(messageOf<InvalidArgument>([] { TrainConfig::fromJson({{"ask_imitation", "yes"}}); }).find("ask_imitation"),
+            std::string::npos);
+  const auto c = TrainConfig::fromJson({{"ask_reward", 0.3}, {"policy", "asa"}, {"ask_imitation", true}});
+  EXPECT_TRUE(c.askImitation);
   EXPECT_DOUBLE_EQ(c.askReward, 0.3);
   EXPECT_EQ(c.policy, Policy::ASA);
   EXPECT_EQ(TrainConfig::fromJson(c.toJson()).toJson(), c.toJson());

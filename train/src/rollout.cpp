@@ -68,16 +68,32 @@ bool asGoodAs(const NavGraph& g, int vp, int goal, const navgraph::CandidateList
   return g.distance(cl[size_t(a)].viewpoint->index, goal) <= g.distance(cl[size_t(best)].viewpoint->index, goal) + 1e-6;
 }
 
-// ASA imitation of asking: the summed binary cross entropy of p(ask) (the full softmax) against
-// `wrong` at rows `askRows` whose ask action is column `askCols`.
-torch::Tensor askCrossEntropy(const torch::Tensor& logits, const std::vector<int64_t>& askRows,
-                              const std::vector<int64_t>& askCols, std::vector<float>& wrong) {
-  if (askRows.empty()) return torch::zeros({});
-  auto lpAsk = torch::log_softmax(logits, 1).index({torch::tensor(askRows), torch::tensor(askCols)});
-  auto y = torch::from_blob(wrong.data(), {int64_t(wrong.size())}).clone();
-  auto lpNot = torch::log1p(-lpAsk.exp().clamp_max(1.0 - 1e-6));
-  return -(y * lpAsk + (1 - y) * lpNot).sum();
-}
+// ASA imitation labels of one step: at each row where asking is offered, whether the agent's
+// own greedy action (STOP included; from the step's detached logits) is not as good as `best`.
+struct AskLabels {
+  std::vector<int64_t> rows, cols;
+  std::vector<float> wrong;
+
+  bool add(const float* logitsRow, int r, int askCol, const NavGraph& g, int vp, int goal,
+           const navgraph::CandidateList& cl, int best, double successDistance) {
+    const int own = int(std::max_element(logitsRow, logitsRow + cl.size() + 1) - logitsRow);
+    const bool w = !asGoodAs(g, vp, goal, cl, own, best, successDistance);
+    rows.push_back(r);
+    cols.push_back(askCol);
+    wrong.push_back(w ? 1.0f : 0.0f);
+    return w;
+  }
+
+  // The summed binary cross entropy of p(ask) (`logp`: log-softmax over all actions) against
+  // `wrong`.
+  torch::Tensor crossEntropy(const torch::Tensor& logp) {
+    if (rows.empty()) return torch::zeros({});
+    auto lpAsk = logp.index({torch::tensor(rows), torch::tensor(cols)});
+    auto y = torch::from_blob(wrong.data(), {int64_t(wrong.size())}).clone();
+    auto lpNot = torch::log1p(-lpAsk.exp().clamp_max(1.0 - 1e-6));
+    return -(y * lpAsk + (1 - y) * lpNot).sum();
+  }
+};
 
 }  // namespace
 
@@ -244,9 +260,8 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
     // the next viewpoint on the shortest path to the goal.
     std::vector<int> target(static_cast<size_t>(R), -100), teacherMove(static_cast<size_t>(R), -100);
     torch::Tensor logitsDetached;
-    if (teacher && o.askImitation) logitsDetached = logits.detach().contiguous();
-    std::vector<int64_t> askRows, askCols;
-    std::vector<float> wrong;
+    if (o.askImitation && (teacher || a2c)) logitsDetached = logits.detach().contiguous();
+    AskLabels askLabels;
     for (int r = 0; teacher && r < R; ++r) {
       const auto& s = st[size_t(rows[size_t(r)])];
       const EnvEpisode& e = *batch[size_t(rows[size_t(r)])];
@@ -264,28 +279,23 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
       if (tr < 0) tr = -100;
       teacherMove[size_t(r)] = tr;
       // ASA imitation: ask exactly where the agent's own greedy move (STOP included) is wrong.
-      if (tr >= 0 && askIndex[size_t(r)] >= 0) {
-        const float* lg = logitsDetached.data_ptr<float>() + int64_t(r) * logitsDetached.size(1);
-        const int own = int(std::max_element(lg, lg + cl.size() + 1) - lg);
-        const bool w = !asGoodAs(world.graphs->at(e.scan), s.vp, e.goal(), cl, own, tr, o.successDistance);
-        askRows.push_back(r);
-        askCols.push_back(askIndex[size_t(r)]);
-        wrong.push_back(w ? 1.0f : 0.0f);
-        if (w) tr = askIndex[size_t(r)];
+      if (tr >= 0 && askIndex[size_t(r)] >= 0 &&
+          askLabels.add(logitsDetached.data_ptr<float>() + int64_t(r) * K, r, askIndex[size_t(r)],
+                        world.graphs->at(e.scan), s.vp, e.goal(), cl, tr, o.successDistance)) {
+        tr = askIndex[size_t(r)];
       }
     }
     if (teacher && o.computeLoss) {
       // Cross entropy of the teacher's move among the moves and STOP (`ask` left out), and of
       // the ask decision on its own (ASA imitation).
       auto tt = torch::from_blob(teacherMove.data(), {R}, torch::kInt).to(torch::kInt64);
-      auto moveLogits = logits;
-      if (!askRows.empty()) {
-        moveLogits = logits.index_put(
-            {torch::tensor(askRows), torch::tensor(askCols)}, torch::full({int64_t(askRows.size())}, -1e9f));
-      }
+      const bool asks = !askLabels.rows.empty();
+      const auto moveLogits = asks ? logits.index_put({torch::tensor(askLabels.rows), torch::tensor(askLabels.cols)},
+                                                      torch::full({int64_t(askLabels.rows.size())}, -1e9f))
+                                   : logits;
       mlLoss = mlLoss + torch::nn::functional::cross_entropy(
                             moveLogits, tt, torch::nn::functional::CrossEntropyFuncOptions().ignore_index(-100).reduction(torch::kSum));
-      mlLoss = mlLoss + askCrossEntropy(logits, askRows, askCols, wrong);
+      if (asks) mlLoss = mlLoss + askLabels.crossEntropy(torch::log_softmax(logits, 1));
     }
 
     // The agent's choices.
@@ -304,7 +314,6 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
       if (a2c && o.askImitation) {
         // Where asking is possible: ask exactly where the agent's own greedy move (STOP
         // included) is not as good as the shortest-path action (binary cross entropy on p(ask)).
-        auto lg = logits.detach().contiguous();
         for (int r = 0; r < R; ++r) {
           if (askIndex[size_t(r)] < 0) continue;
           const EnvEpisode& e = *batch[size_t(rows[size_t(r)])];
@@ -313,13 +322,10 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
           const int vp = st[size_t(rows[size_t(r)])].vp;
           const int best = agent::Oracle::shortestAction(g, vp, e.goal(), cl);
           if (best < 0) continue;
-          const float* l = lg.data_ptr<float>() + int64_t(r) * K;
-          const int own = int(std::max_element(l, l + cl.size() + 1) - l);
-          askRows.push_back(r);
-          askCols.push_back(askIndex[size_t(r)]);
-          wrong.push_back(asGoodAs(g, vp, e.goal(), cl, own, best, o.successDistance) ? 0.0f : 1.0f);
+          askLabels.add(logitsDetached.data_ptr<float>() + int64_t(r) * K, r, askIndex[size_t(r)], g, vp, e.goal(),
+                        cl, best, o.successDistance);
         }
-        askImitationLoss = askImitationLoss + askCrossEntropy(logits, askRows, askCols, wrong);
+        askImitationLoss = askImitationLoss + askLabels.crossEntropy(logp);
       }
     } else if (!teacher) {
       auto am = logits.argmax(1);
