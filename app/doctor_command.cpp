@@ -1,11 +1,13 @@
 // `justask doctor`: which rendering backends work on this machine and why the others do not,
-// the EGL devices, and what `--backend auto` picks.
+// the EGL devices, what `--backend auto` picks, and the BLAS kernels training runs on.
 
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <string>
 
 #include "commands.h"
+#include "justask/core/blas_kernels.h"
 #include "justask/core/error.h"
 #include "justask/renderer/renderer.h"
 
@@ -38,12 +40,16 @@ void runDoctor() {
   } catch (const std::exception& e) {
     std::printf("--backend auto fails: %s\n", e.what());
   }
+  const std::string blas = blasCoreName();
+  const char* forced = std::getenv("OPENBLAS_CORETYPE");
+  std::printf("BLAS kernels: %s%s\n", blas.empty() ? "not OpenBLAS" : ("OpenBLAS " + blas).c_str(),
+              forced != nullptr ? (std::string(" (OPENBLAS_CORETYPE=") + forced + ")").c_str() : "");
 }
 
 }  // namespace
 
 void addDoctorCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand("doctor", "Which rendering backends (EGL, OSMesa, Embree) work here, and why not");
+  auto* cmd = app.add_subcommand("doctor", "Which rendering backends (EGL, OSMesa, Embree) work here, and why not; the BLAS kernels");
   cmd->callback(runDoctor);
 }
 

@@ -6,9 +6,11 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.h"
+#include "justask/core/blas_kernels.h"
 #include "justask/core/error.h"
 
 int main(int argc, char** argv) {
+  justask::selectBlasKernels(argv);  // may re-execute this program once (blas_kernels.h)
   CLI::App app{"justask: an offline simulator and asking agents for vision-and-language navigation"};
   app.require_subcommand(1);
   justask::app::addSimCommand(app);

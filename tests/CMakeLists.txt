@@ -6,6 +6,7 @@ file(GLOB JUSTASK_MODEL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/agen
 
 add_executable(justask_tests
   core/file_util_test.cpp
+  core/blas_kernels_test.cpp
   layering_test.cpp
   navgraph/nav_graph_test.cpp
   navgraph/simulator_test.cpp

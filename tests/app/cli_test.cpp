@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "justask/core/blas_kernels.h"
 #include "justask/core/file_util.h"
 #include "justask/features/feature_store.h"
 #include "justask/navgraph/exploration.h"
@@ -456,6 +457,34 @@ TEST_F(Cli, FeaturesConvertRoundTrip) {
   r = run({"features", "convert", "--in", (dir_ / "none.tsv").string(), "--out", back});
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.err.find("none.tsv"), std::string::npos) << r.describe();
+}
+
+// OPENBLAS_CORETYPE=Haswell (this machine's environment sets it) on a CPU with AVX-512:
+// justask re-executes itself with the SkylakeX kernels; JUSTASK_BLAS=keep keeps Haswell.
+TEST_F(Cli, DoctorRunsAvx512BlasKernelsWhereTheCpuHasThem) {
+  auto blasLine = [](const RunResult& r) {
+    for (const auto& l : lines(r.out)) {
+      if (l.rfind("BLAS kernels:", 0) == 0) return l;
+    }
+    return std::string();
+  };
+  const char* oldCore = std::getenv("OPENBLAS_CORETYPE");
+  const char* oldMode = std::getenv("JUSTASK_BLAS");
+  const std::string savedCore = oldCore ? oldCore : "", savedMode = oldMode ? oldMode : "";
+  setenv("OPENBLAS_CORETYPE", "Haswell", 1);
+  unsetenv("JUSTASK_BLAS");
+  const RunResult chosen = run({"doctor"});
+  setenv("JUSTASK_BLAS", "keep", 1);
+  const RunResult kept = run({"doctor"});
+  if (oldCore) setenv("OPENBLAS_CORETYPE", savedCore.c_str(), 1); else unsetenv("OPENBLAS_CORETYPE");
+  if (oldMode) setenv("JUSTASK_BLAS", savedMode.c_str(), 1); else unsetenv("JUSTASK_BLAS");
+  ASSERT_EQ(chosen.code, 0) << chosen.describe();
+  ASSERT_EQ(kept.code, 0) << kept.describe();
+  EXPECT_EQ(blasLine(kept), "BLAS kernels: OpenBLAS Haswell (OPENBLAS_CORETYPE=Haswell)") << kept.describe();
+  const bool avx512 = justask::cpuHasAvx512();
+  EXPECT_EQ(blasLine(chosen), avx512 ? "BLAS kernels: OpenBLAS SkylakeX (OPENBLAS_CORETYPE=SkylakeX)"
+                                     : "BLAS kernels: OpenBLAS Haswell (OPENBLAS_CORETYPE=Haswell)")
+      << chosen.describe();
 }
 
 TEST_F(Cli, NoSubcommandFails) {

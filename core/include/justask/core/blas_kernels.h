@@ -1,0 +1,32 @@
+#pragma once
+// OpenBLAS kernel selection for the process.
+//
+// OpenBLAS picks its kernel set when it is loaded, before main(): the one OPENBLAS_CORETYPE
+// names, else the one for the CPU it detects. A kernel set older than the CPU (an environment
+// forcing OPENBLAS_CORETYPE=Haswell on a machine with AVX-512, or an OpenBLAS that does not
+// know the CPU) leaves much of the machine unused: on this project's AVX-512 machines sgemm runs
+// about 1.5 times faster with the SkylakeX kernels (README, "Benchmarks"). justask therefore
+// re-executes itself once with OPENBLAS_CORETYPE=SkylakeX when the CPU has AVX-512 (F, CD, BW,
+// DQ, VL) and the running kernels do not use it. JUSTASK_BLAS=keep keeps OpenBLAS's choice.
+
+#include <string>
+
+namespace justask {
+
+/// The kernel set OpenBLAS runs in this process ("Haswell", "SkylakeX", ...); empty when the
+/// BLAS is not OpenBLAS.
+std::string blasCoreName();
+
+/// Whether the CPU has the AVX-512 subsets OpenBLAS's SkylakeX kernels use (F, CD, BW, DQ, VL).
+bool cpuHasAvx512();
+
+/// The kernel set this process should switch to, or empty: "SkylakeX" when the CPU has AVX-512
+/// but the running OpenBLAS kernels do not use it, unless JUSTASK_BLAS is "keep".
+std::string preferredBlasCore();
+
+/// When preferredBlasCore() is not empty: sets OPENBLAS_CORETYPE to it and JUSTASK_BLAS=keep
+/// (so that it happens once) and re-executes this program (/proc/self/exe) with the same
+/// arguments. Returns, changing nothing, otherwise or when the re-execution fails.
+void selectBlasKernels(char** argv);
+
+}  // namespace justask
