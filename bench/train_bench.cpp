@@ -9,6 +9,7 @@
 
 #include "justask/agent/nav_env.h"
 #include "justask/core/error.h"
+#include "justask/core/blas_kernels.h"
 #include "justask/features/feature_store.h"
 #include "justask/navgraph/r2r_tasks.h"
 #include "justask/navgraph/tokenizer.h"
@@ -105,6 +106,8 @@ BenchReport runTrainBench(const TrainBenchOptions& o) {
   report.setting("threads", std::to_string(o.threads));
   report.setting("scans", std::to_string(o.scans));
   report.setting("iterations timed", std::to_string(o.iterations) + " (after " + std::to_string(o.warmup) + " warm-up)");
+  const std::string blas = blasCoreName();
+  report.setting("BLAS kernels", blas.empty() ? "not OpenBLAS" : "OpenBLAS " + blas + " (justask doctor; JUSTASK_BLAS=keep keeps OPENBLAS_CORETYPE)");
   report.setting("model", "EnvDrop sizes: embedding 256, BiLSTM 2x256, decoder 512, action 64, dropout 0.5/0.3");
   for (int dim : o.dims) {
     std::ostringstream cmd;

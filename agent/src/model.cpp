@@ -1,5 +1,6 @@
 #include "justask/agent/model.h"
 
+#include "justask/agent/deferred_linear.h"
 #include "justask/core/error.h"
 
 #include <algorithm>
@@ -64,7 +65,7 @@ SoftDotAttentionImpl::SoftDotAttentionImpl(int queryDim, int contextDim) {
 std::pair<torch::Tensor, torch::Tensor> SoftDotAttentionImpl::attend(const torch::Tensor& h,
                                                                      const torch::Tensor& context,
                                                                      const torch::Tensor& mask) {
-  auto target = linearIn(h).unsqueeze(2);                // [B, C, 1]
+  auto target = deferredLinear(h, linearIn->weight).unsqueeze(2);  // [B, C, 1]
   auto logits = torch::bmm(context, target).squeeze(2);  // [B, N]
   if (mask.defined()) logits = logits.masked_fill(mask, -std::numeric_limits<float>::infinity());
   auto weights = torch::softmax(logits, 1);
@@ -76,7 +77,7 @@ std::pair<torch::Tensor, torch::Tensor> SoftDotAttentionImpl::tilde(const torch:
                                                                     const torch::Tensor& context,
                                                                     const torch::Tensor& mask) {
   auto [weighted, logits] = attend(h, context, mask);
-  return {torch::tanh(linearOut(torch::cat({weighted, h}, 1))), logits};
+  return {torch::tanh(deferredLinear(torch::cat({weighted, h}, 1), linearOut->weight)), logits};
 }
 
 EnvDropModelImpl::EnvDropModelImpl(const ModelConfig& config) : config_(config) {
@@ -174,10 +175,15 @@ std::pair<DecoderState, torch::Tensor> EnvDropModelImpl::step(const torch::Tenso
   views = dropImage(featureDrop, views, config_.angleSize);
   auto prev = drop(state.hTilde);
   auto [attended, unused] = featureAttention->attend(prev, views);
-  auto hc = decoderLstm(torch::cat({a, attended}, 1), std::make_tuple(state.hTilde, state.c));
+  // torch's LSTMCell written out (the same values), its weights' gradients formed once per
+  // backward pass (deferred_linear.h).
+  auto& lstm = *decoderLstm;
+  const auto gates = deferredLinear(state.hTilde, lstm.weight_hh, lstm.bias_hh) +
+                     deferredLinear(torch::cat({a, attended}, 1), lstm.weight_ih, lstm.bias_ih);
+  const auto g = gates.chunk(4, 1);
   DecoderState next;
-  next.h = std::get<0>(hc);
-  next.c = std::get<1>(hc);
+  next.c = torch::sigmoid(g[1]) * state.c + torch::sigmoid(g[0]) * torch::tanh(g[2]);
+  next.h = torch::sigmoid(g[3]) * torch::tanh(next.c);
   auto [hTilde, w] = instructionAttention->tilde(drop(next.h), enc.context, enc.mask);
   next.hTilde = hTilde;
   candidates = dropImage(featureDrop, candidates, config_.angleSize);
