@@ -20,7 +20,6 @@ struct Pending {
 
 std::mutex pendingMutex;
 std::vector<Pending> pending;  // guarded by pendingMutex
-bool flushQueued = false;      // guarded by pendingMutex
 
 // Adds sum_t G_t^T X_t to each pending weight's .grad (runs once, at the end of the backward pass).
 void flushPending() {
@@ -28,7 +27,6 @@ void flushPending() {
   {
     std::lock_guard<std::mutex> lock(pendingMutex);
     work.swap(pending);
-    flushQueued = false;
   }
   torch::NoGradGuard noGrad;
   for (auto& p : work) {
@@ -55,10 +53,10 @@ void defer(const torch::Tensor& weight, const torch::Tensor& x, const torch::Ten
   }
   slot->inputs.push_back(x);
   slot->grads.push_back(g.contiguous());
-  if (!flushQueued) {
-    flushQueued = true;
-    torch::autograd::Engine::get_default_engine().queue_callback(flushPending);
-  }
+  // Every deferral queues the flush on the running backward pass: the first to run flushes all
+  // of the pass (the rest find nothing), and a pass that failed midway cannot stop a later one
+  // from flushing.
+  torch::autograd::Engine::get_default_engine().queue_callback(flushPending);
 }
 
 // Backward of y = x W^T (+ b): the input's (and bias's) gradient now, the weight's deferred.
