@@ -40,9 +40,8 @@ void runDoctor() {
   } catch (const std::exception& e) {
     std::printf("--backend auto fails: %s\n", e.what());
   }
-  const std::string blas = blasCoreName();
   const char* forced = std::getenv("OPENBLAS_CORETYPE");
-  std::printf("BLAS kernels: %s%s\n", blas.empty() ? "not OpenBLAS" : ("OpenBLAS " + blas).c_str(),
+  std::printf("BLAS kernels: %s%s\n", blasDescription().c_str(),
               forced != nullptr ? (std::string(" (OPENBLAS_CORETYPE=") + forced + ")").c_str() : "");
 }
 

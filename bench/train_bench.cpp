@@ -106,8 +106,7 @@ BenchReport runTrainBench(const TrainBenchOptions& o) {
   report.setting("threads", std::to_string(o.threads));
   report.setting("scans", std::to_string(o.scans));
   report.setting("iterations timed", std::to_string(o.iterations) + " (after " + std::to_string(o.warmup) + " warm-up)");
-  const std::string blas = blasCoreName();
-  report.setting("BLAS kernels", blas.empty() ? "not OpenBLAS" : "OpenBLAS " + blas + " (justask doctor; JUSTASK_BLAS=keep keeps OPENBLAS_CORETYPE)");
+  report.setting("BLAS kernels", blasDescription() + " (justask doctor; JUSTASK_BLAS=keep keeps OPENBLAS_CORETYPE)");
   report.setting("model", "EnvDrop sizes: embedding 256, BiLSTM 2x256, decoder 512, action 64, dropout 0.5/0.3");
   for (int dim : o.dims) {
     std::ostringstream cmd;

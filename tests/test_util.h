@@ -1,6 +1,7 @@
 #pragma once
 // Helpers shared by the tests: the real data in ../shared/data and small inline graphs.
 
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -36,6 +37,24 @@ std::string messageOf(const std::function<void()>& f) {
   }
   return "no error";
 }
+
+/// Restores an environment variable, as it was when the guard was made, when it goes out of scope.
+struct EnvGuard {
+  std::string name, value;
+  bool had;
+  explicit EnvGuard(const char* n) : name(n) {
+    const char* v = std::getenv(n);
+    had = v != nullptr;
+    if (had) value = v;
+  }
+  ~EnvGuard() {
+    if (had) {
+      setenv(name.c_str(), value.c_str(), 1);
+    } else {
+      unsetenv(name.c_str());
+    }
+  }
+};
 
 }  // namespace justask::testing
 

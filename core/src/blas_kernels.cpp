@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <dlfcn.h>
 #include <unistd.h>
+#include <vector>
 
 namespace justask {
 
@@ -12,6 +13,15 @@ std::string blasCoreName() {
   if (fn == nullptr) return {};
   const char* name = fn();
   return name != nullptr ? std::string(name) : std::string();
+}
+
+std::string blasDescription() {
+  const std::string core = blasCoreName();
+  return core.empty() ? "not OpenBLAS" : "OpenBLAS " + core;
+}
+
+bool blasCoreUsesAvx512(const std::string& core) {
+  return core == "SkylakeX" || core == "Cooperlake" || core == "SapphireRapids";
 }
 
 bool cpuHasAvx512() {
@@ -29,26 +39,35 @@ std::string preferredBlasCore() {
   if (mode != nullptr && std::string(mode) == "keep") return {};
   if (!cpuHasAvx512()) return {};
   const std::string core = blasCoreName();
-  if (core.empty()) return {};  // not OpenBLAS
-  // OpenBLAS's kernel sets that use AVX-512 (x86-64, 0.3.21).
-  if (core == "SkylakeX" || core == "Cooperlake" || core == "SapphireRapids") return {};
+  if (core.empty() || blasCoreUsesAvx512(core)) return {};  // not OpenBLAS, or already AVX-512
   return "SkylakeX";
 }
 
 void selectBlasKernels(char** argv) {
   const std::string core = preferredBlasCore();
   if (core.empty()) return;
-  const char* previous = std::getenv("OPENBLAS_CORETYPE");
-  const std::string saved = previous != nullptr ? previous : "";
-  if (setenv("OPENBLAS_CORETYPE", core.c_str(), 1) != 0 || setenv("JUSTASK_BLAS", "keep", 1) != 0) return;
-  execv("/proc/self/exe", argv);
-  // execv failed: carry on with OpenBLAS's choice, the environment as it was.
-  if (previous != nullptr) {
-    setenv("OPENBLAS_CORETYPE", saved.c_str(), 1);
-  } else {
-    unsetenv("OPENBLAS_CORETYPE");
+  // The two variables as they were, to restore when the re-execution fails.
+  struct Saved {
+    const char* name;
+    bool had;
+    std::string value;
+  };
+  std::vector<Saved> saved;
+  for (const char* name : {"OPENBLAS_CORETYPE", "JUSTASK_BLAS"}) {
+    const char* v = std::getenv(name);
+    saved.push_back({name, v != nullptr, v != nullptr ? v : ""});
   }
-  unsetenv("JUSTASK_BLAS");
+  if (setenv("OPENBLAS_CORETYPE", core.c_str(), 1) == 0 && setenv("JUSTASK_BLAS", "keep", 1) == 0) {
+    execv("/proc/self/exe", argv);
+  }
+  // Not re-executed: carry on with OpenBLAS's choice, the environment as it was.
+  for (const auto& s : saved) {
+    if (s.had) {
+      setenv(s.name, s.value.c_str(), 1);
+    } else {
+      unsetenv(s.name);
+    }
+  }
 }
 
 }  // namespace justask

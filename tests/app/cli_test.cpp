@@ -20,6 +20,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "test_util.h"
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -468,16 +470,15 @@ TEST_F(Cli, DoctorRunsAvx512BlasKernelsWhereTheCpuHasThem) {
     }
     return std::string();
   };
-  const char* oldCore = std::getenv("OPENBLAS_CORETYPE");
-  const char* oldMode = std::getenv("JUSTASK_BLAS");
-  const std::string savedCore = oldCore ? oldCore : "", savedMode = oldMode ? oldMode : "";
-  setenv("OPENBLAS_CORETYPE", "Haswell", 1);
-  unsetenv("JUSTASK_BLAS");
-  const RunResult chosen = run({"doctor"});
-  setenv("JUSTASK_BLAS", "keep", 1);
-  const RunResult kept = run({"doctor"});
-  if (oldCore) setenv("OPENBLAS_CORETYPE", savedCore.c_str(), 1); else unsetenv("OPENBLAS_CORETYPE");
-  if (oldMode) setenv("JUSTASK_BLAS", savedMode.c_str(), 1); else unsetenv("JUSTASK_BLAS");
+  RunResult chosen, kept;
+  {
+    const justask::testing::EnvGuard core("OPENBLAS_CORETYPE"), mode("JUSTASK_BLAS");
+    setenv("OPENBLAS_CORETYPE", "Haswell", 1);
+    unsetenv("JUSTASK_BLAS");
+    chosen = run({"doctor"});
+    setenv("JUSTASK_BLAS", "keep", 1);
+    kept = run({"doctor"});
+  }
   ASSERT_EQ(chosen.code, 0) << chosen.describe();
   ASSERT_EQ(kept.code, 0) << kept.describe();
   EXPECT_EQ(blasLine(kept), "BLAS kernels: OpenBLAS Haswell (OPENBLAS_CORETYPE=Haswell)") << kept.describe();

@@ -5,7 +5,7 @@
 // names, else the one for the CPU it detects. A kernel set older than the CPU (an environment
 // forcing OPENBLAS_CORETYPE=Haswell on a machine with AVX-512, or an OpenBLAS that does not
 // know the CPU) leaves much of the machine unused: on this project's AVX-512 machines sgemm runs
-// about 1.5 times faster with the SkylakeX kernels (README, "Benchmarks"). justask therefore
+// about 1.5 times faster with the SkylakeX kernels (README, "Training speed"). justask therefore
 // re-executes itself once with OPENBLAS_CORETYPE=SkylakeX when the CPU has AVX-512 (F, CD, BW,
 // DQ, VL) and the running kernels do not use it. JUSTASK_BLAS=keep keeps OpenBLAS's choice.
 
@@ -16,6 +16,13 @@ namespace justask {
 /// The kernel set OpenBLAS runs in this process ("Haswell", "SkylakeX", ...); empty when the
 /// BLAS is not OpenBLAS.
 std::string blasCoreName();
+
+/// "OpenBLAS <kernel set>", or "not OpenBLAS".
+std::string blasDescription();
+
+/// Whether an OpenBLAS kernel set (a blasCoreName()) uses AVX-512: SkylakeX, Cooperlake,
+/// SapphireRapids (x86-64, OpenBLAS 0.3.21).
+bool blasCoreUsesAvx512(const std::string& core);
 
 /// Whether the CPU has the AVX-512 subsets OpenBLAS's SkylakeX kernels use (F, CD, BW, DQ, VL).
 bool cpuHasAvx512();
