@@ -10,7 +10,12 @@
 #include "justask/core/error.h"
 
 int main(int argc, char** argv) {
-  justask::selectBlasKernels(argv);  // may re-execute this program once (blas_kernels.h)
+  try {
+    justask::selectBlasKernels(argv);  // may re-execute this program once (blas_kernels.h)
+  } catch (const justask::Error& e) {
+    std::cerr << "justask: error: " << e.what() << "\n";
+    return 1;
+  }
   CLI::App app{"justask: an offline simulator and asking agents for vision-and-language navigation"};
   app.require_subcommand(1);
   justask::app::addSimCommand(app);

@@ -1,5 +1,7 @@
 #include "justask/core/blas_kernels.h"
 
+#include "justask/core/error.h"
+
 #include <cstdlib>
 #include <dlfcn.h>
 #include <unistd.h>
@@ -36,6 +38,9 @@ bool cpuHasAvx512() {
 
 std::string preferredBlasCore() {
   const char* mode = std::getenv("JUSTASK_BLAS");
+  if (mode != nullptr && std::string(mode) != "keep" && std::string(mode) != "auto") {
+    throw InvalidArgument("environment variable JUSTASK_BLAS: expected 'keep' or 'auto', got '" + std::string(mode) + "'");
+  }
   if (mode != nullptr && std::string(mode) == "keep") return {};
   if (!cpuHasAvx512()) return {};
   const std::string core = blasCoreName();

@@ -488,6 +488,18 @@ TEST_F(Cli, DoctorRunsAvx512BlasKernelsWhereTheCpuHasThem) {
       << chosen.describe();
 }
 
+TEST_F(Cli, BadJustaskBlasValueIsNamed) {
+  RunResult r;
+  {
+    const justask::testing::EnvGuard mode("JUSTASK_BLAS");
+    setenv("JUSTASK_BLAS", "kep", 1);
+    r = run({"doctor"});
+  }
+  const std::string line = expectOneErrorLine(r);
+  EXPECT_NE(line.find("JUSTASK_BLAS"), std::string::npos) << line;
+  EXPECT_NE(line.find("'kep'"), std::string::npos) << line;
+}
+
 TEST_F(Cli, NoSubcommandFails) {
   const RunResult r = run({});
   EXPECT_NE(r.code, 0) << r.describe();

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "justask/core/blas_kernels.h"
+#include "justask/core/error.h"
 #include "test_util.h"
 
 namespace {
@@ -27,8 +28,12 @@ TEST(BlasKernels, PrefersAvx512KernelsOnlyWhereTheCpuHasThemAndTheyAreNotRunning
   const std::string core = justask::blasCoreName();
   const std::string want = justask::cpuHasAvx512() && !justask::blasCoreUsesAvx512(core) ? "SkylakeX" : "";
   EXPECT_EQ(justask::preferredBlasCore(), want) << "running " << core;
+  setenv("JUSTASK_BLAS", "auto", 1);
+  EXPECT_EQ(justask::preferredBlasCore(), want);
   setenv("JUSTASK_BLAS", "keep", 1);
   EXPECT_EQ(justask::preferredBlasCore(), "");
+  setenv("JUSTASK_BLAS", "fast", 1);
+  EXPECT_THROW(justask::preferredBlasCore(), justask::InvalidArgument);
 }
 
 }  // namespace

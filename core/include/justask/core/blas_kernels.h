@@ -28,7 +28,8 @@ bool blasCoreUsesAvx512(const std::string& core);
 bool cpuHasAvx512();
 
 /// The kernel set this process should switch to, or empty: "SkylakeX" when the CPU has AVX-512
-/// but the running OpenBLAS kernels do not use it, unless JUSTASK_BLAS is "keep".
+/// but the running OpenBLAS kernels do not use it, unless JUSTASK_BLAS is "keep" ("auto", or
+/// unset, lets justask choose; any other value throws InvalidArgument naming it).
 std::string preferredBlasCore();
 
 /// When preferredBlasCore() is not empty: sets OPENBLAS_CORETYPE to it and JUSTASK_BLAS=keep
