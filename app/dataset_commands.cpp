@@ -167,6 +167,10 @@ void addDatasetCommand(CLI::App& app) {
   gen->add_option("--out", opts->out, "Output folder")->required();
   gen->add_option("--houses", *houses, "Houses in all (train + unseen)")->capture_default_str();
   gen->add_option("--unseen", *unseen, "Unseen houses (val_unseen + test); default a fifth, at least 2");
+  gen->add_option("--extra-train-houses", opts->extraTrainHouses,
+                  "More training houses, numbered after the unseen ones: the unseen houses and all tasks of "
+                  "the --houses houses stay as without them")
+      ->capture_default_str();
   gen->add_option("--paths", opts->pathsPerHouse, "Paths per house")->capture_default_str();
   gen->add_option("--seed", opts->seed, "Seed")->capture_default_str();
   gen->add_option("--threads", opts->threads, "Houses built in parallel (0 = all cores)")->capture_default_str();

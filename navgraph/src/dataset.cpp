@@ -99,10 +99,11 @@ DatasetSummary generateDataset(const DatasetOptions& o) {
   if (o.out.empty()) throw InvalidArgument("dataset: --out is required");
   if (o.trainHouses < 1) throw InvalidArgument("dataset: need at least one training house, got " + std::to_string(o.trainHouses));
   if (o.unseenHouses < 2) throw InvalidArgument("dataset: need at least two unseen houses (val_unseen and test), got " + std::to_string(o.unseenHouses));
+  if (o.extraTrainHouses < 0) throw InvalidArgument("dataset: extra training houses must be 0 or more, got " + std::to_string(o.extraTrainHouses));
   if (o.pathsPerHouse < 2) throw InvalidArgument("dataset: need at least two paths per house");
   if (!(o.valSeenShare > 0 && o.valSeenShare < 1)) throw InvalidArgument("dataset: valSeenShare must be in (0, 1)");
   Stopwatch clock;
-  const int total = o.trainHouses + o.unseenHouses;
+  const int total = o.trainHouses + o.unseenHouses + o.extraTrainHouses;
   std::vector<int> todo;
   for (int i = 0; i < total; ++i) {
     if (!fs::exists(statsPath(o.out, datasetScanId(o.seed, i)))) todo.push_back(i);
@@ -160,7 +161,8 @@ DatasetSummary generateDataset(const DatasetOptions& o) {
     const size_t nValSeen = std::max<size_t>(1, size_t(double(tasks.size()) * o.valSeenShare + 0.5));
     for (size_t k = 0; k < tasks.size(); ++k) {
       int which;
-      if (i < o.trainHouses) {
+      const bool unseen = i >= o.trainHouses && i < o.trainHouses + o.unseenHouses;
+      if (!unseen) {
         which = k + nValSeen >= tasks.size() ? 1 : 0;
       } else {
         which = (i - o.trainHouses) < unseenHalf ? 2 : 3;

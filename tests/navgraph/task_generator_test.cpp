@@ -243,6 +243,38 @@ TEST(Dataset, SmallDatasetIsCompleteConsistentAndResumable) {
   }
 }
 
+// Extra training houses come after the unseen ones: adding them to a built dataset builds only
+// them and leaves val_unseen and test as they were; their tasks go to train and val_seen.
+TEST(Dataset, ExtraTrainingHousesLeaveTheUnseenSplitsAsTheyWere) {
+  const std::string out = justask::testing::freshDir("dataset_extra");
+  DatasetOptions o;
+  o.out = out;
+  o.trainHouses = 1;
+  o.unseenHouses = 2;
+  o.pathsPerHouse = 4;
+  o.progress = false;
+  generateDataset(o);
+  const std::string unseen = slurp(out + "/tasks/R2R_val_unseen.json"), test = slurp(out + "/tasks/R2R_test.json");
+  const std::string train = slurp(out + "/tasks/R2R_train.json");
+  o.extraTrainHouses = 1;
+  const DatasetSummary s = generateDataset(o);
+  EXPECT_EQ(s.houses, 4);
+  EXPECT_EQ(s.housesBuilt, 1);
+  EXPECT_EQ(slurp(out + "/tasks/R2R_val_unseen.json"), unseen);
+  EXPECT_EQ(slurp(out + "/tasks/R2R_test.json"), test);
+  const auto graphs = NavGraphSet::load(out + "/connectivity");
+  const std::string extra = datasetScanId(o.seed, 3);
+  std::set<std::string> trainScans, seenScans;
+  for (const auto& t : TaskSet::load(out + "/tasks/R2R_train.json", &graphs).tasks()) trainScans.insert(t.scan);
+  for (const auto& t : TaskSet::load(out + "/tasks/R2R_val_seen.json", &graphs).tasks()) seenScans.insert(t.scan);
+  EXPECT_EQ(trainScans, (std::set<std::string>{datasetScanId(o.seed, 0), extra}));
+  EXPECT_EQ(seenScans, trainScans);
+  EXPECT_GT(slurp(out + "/tasks/R2R_train.json").size(), train.size());
+  o.extraTrainHouses = -1;
+  EXPECT_NE(justask::testing::messageOf<InvalidArgument>([&] { generateDataset(o); }).find("extra training houses"),
+            std::string::npos);
+}
+
 TEST(Dataset, BadOptions) {
   DatasetOptions o;
   o.out = justask::testing::freshDir("dataset_bad");

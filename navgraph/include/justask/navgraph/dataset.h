@@ -3,7 +3,8 @@
 //   <out>/scans/<scan>/<scan>.glb, .obj, .mtl, textures/, <scan>_semantic.json
 //   <out>/connectivity/<scan>_connectivity.json, connectivity/scans.txt
 //   <out>/tasks/R2R_{train,val_seen,val_unseen,test}.json (+ R2R_test_goals.json)
-// Train and val_seen share houses; val_unseen and test use unseen houses. Resumable: a
+// Train and val_seen share houses; val_unseen and test use unseen houses. House i depends on
+// the seed and i only. Resumable: a
 // killed run continues with the houses it had not finished.
 
 #include <cstdint>
@@ -15,6 +16,10 @@ struct DatasetOptions {
   std::string out;              ///< output folder
   int trainHouses = 24;         ///< houses of train and val_seen
   int unseenHouses = 6;         ///< houses of val_unseen (first half) and test (second half)
+  /// More houses of train and val_seen, numbered after the unseen ones, so that the unseen
+  /// houses and every task of the first trainHouses + unseenHouses houses stay as they are
+  /// without them (a larger training set for the same evaluation).
+  int extraTrainHouses = 0;
   uint64_t seed = 1;
   int pathsPerHouse = 60;       ///< sampled paths per house (3 instructions each)
   double valSeenShare = 0.1;    ///< share of a training house's paths that go to val_seen
