@@ -21,9 +21,10 @@ namespace justask::app {
 namespace {
 
 void printSummary(const std::string& label, const navgraph::MetricSummary& s) {
-  std::printf("%-22s episodes %zu  SR %.3f  SPL %.3f  NE %.2f  OSR %.3f  TL %.2f  nDTW %.3f  questions %.2f  ask%% %.1f\n",
+  std::printf("%-22s episodes %zu  SR %.3f  SPL %.3f  NE %.2f  OSR %.3f  TL %.2f  nDTW %.3f  questions %.2f  ask%% %.1f"
+              "  wrong answers %.2f  at goal %.2f\n",
               label.c_str(), s.episodes, s.successRate, s.spl, s.navError, s.oracleSuccessRate, s.length, s.ndtw,
-              s.questions, 100 * s.askPercentage);
+              s.questions, 100 * s.askPercentage, s.wrongAnswers, s.questionsAtGoal);
 }
 
 }  // namespace

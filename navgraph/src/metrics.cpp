@@ -92,6 +92,19 @@ EpisodeScore Evaluator::score(const Trajectory& t) const {
   s.steps = int(path.size()) - 1;
   s.moves = int(nodes.size()) - 1;
   s.questions = int(t.asks.size());
+  for (const AskEvent& a : t.asks) {
+    const int at = path[size_t(a.step)];
+    if (at == goal) ++s.questionsAtGoal;
+    if (a.answer.empty()) continue;
+    const int to = g.find(a.answer);
+    if (to < 0) {
+      throw InvalidArgument("trajectory " + t.instrId + ": ask at step " + std::to_string(a.step) +
+                            ": unknown answer viewpoint '" + a.answer + "' in scan '" + task.scan + "'");
+    }
+    const bool right = to == at ? at == goal
+                                : at != goal && g.distance(at, to) + g.distance(to, goal) <= g.distance(at, goal) + 1e-6;
+    if (!right) ++s.wrongAnswers;
+  }
   return s;
 }
 
@@ -123,6 +136,8 @@ MetricSummary Evaluator::summarize(const std::vector<EpisodeScore>& scores) {
   if (scores.empty()) return m;
   double asks = 0, moves = 0;
   for (const auto& s : scores) {
+    m.wrongAnswers += s.wrongAnswers;
+    m.questionsAtGoal += s.questionsAtGoal;
     m.navError += s.navError;
     m.oracleError += s.oracleError;
     m.successRate += s.success;
@@ -137,7 +152,7 @@ MetricSummary Evaluator::summarize(const std::vector<EpisodeScore>& scores) {
   }
   const double n = double(scores.size());
   for (double* x : {&m.navError, &m.oracleError, &m.successRate, &m.oracleSuccessRate, &m.length,
-                    &m.spl, &m.ndtw, &m.sdtw, &m.steps}) {
+                    &m.spl, &m.ndtw, &m.sdtw, &m.steps, &m.wrongAnswers, &m.questionsAtGoal}) {
     *x /= n;
   }
   m.questions = asks / n;
@@ -155,14 +170,16 @@ std::string scoresToJson(const MetricSummary& m, const std::vector<EpisodeScore>
                   {"spl", m.spl},               {"ndtw", m.ndtw},
                   {"sdtw", m.sdtw},             {"steps", m.steps},
                   {"questions", m.questions},   {"move_steps", m.moveSteps},
-                  {"ask_percentage", m.askPercentage}};
+                  {"ask_percentage", m.askPercentage}, {"wrong_answers", m.wrongAnswers},
+                  {"questions_at_goal", m.questionsAtGoal}};
   json eps = json::array();
   for (const auto& s : scores) {
     eps.push_back({{"instr_id", s.instrId}, {"nav_error", s.navError}, {"oracle_error", s.oracleError},
                    {"trajectory_length", s.length}, {"shortest_length", s.shortest},
                    {"success", s.success}, {"oracle_success", s.oracleSuccess}, {"spl", s.spl},
                    {"ndtw", s.ndtw}, {"sdtw", s.sdtw}, {"steps", s.steps}, {"moves", s.moves},
-                   {"questions", s.questions}});
+                   {"questions", s.questions}, {"wrong_answers", s.wrongAnswers},
+                   {"questions_at_goal", s.questionsAtGoal}});
   }
   j["episodes"] = std::move(eps);
   return j.dump(2) + "\n";

@@ -173,9 +173,25 @@ TEST(Metrics, HandComputedEpisode) {
   EXPECT_NEAR(m.questions, 1.0, 1e-12);
   EXPECT_NEAR(m.moveSteps, (2 + 4 + 2) / 3.0, 1e-12);
   EXPECT_NEAR(m.askPercentage, 3.0 / (3 + 8), 1e-12);
+  EXPECT_DOUBLE_EQ(m.wrongAnswers, 0.0);  // every answer above continues a shortest path
+  EXPECT_DOUBLE_EQ(m.questionsAtGoal, 0.0);
+  // Answers: b -> d leads away from c (wrong), d -> b back toward it (right), STOP at the goal c
+  // (right); at goal d, "go to b" is wrong; an unrecorded answer is not judged.
+  const EpisodeScore w = ev.score(traj("7_1", {"a", "b", "d", "b", "c"}, {{1, "b", "d"}, {2, "d", "b"}, {4, "c", "c"}}));
+  EXPECT_EQ(w.questions, 3);
+  EXPECT_EQ(w.wrongAnswers, 1);
+  EXPECT_EQ(w.questionsAtGoal, 1);
+  const EpisodeScore x = ev.score(traj("8_0", {"c", "b", "d"}, {{2, "d", "b"}, {0, "c", ""}}));
+  EXPECT_EQ(x.wrongAnswers, 1);
+  EXPECT_EQ(x.questionsAtGoal, 1);
+  EXPECT_NE(messageOf<InvalidArgument>([&] { ev.score(traj("8_0", {"c", "b"}, {{1, "b", "zz"}})); })
+                .find("unknown answer viewpoint 'zz'"),
+            std::string::npos);
   const auto j = nlohmann::json::parse(scoresToJson(m, scores));
   EXPECT_NEAR(j["summary"]["success_rate"].get<double>(), 2.0 / 3, 1e-12);
   EXPECT_EQ(j["episodes"].size(), 3u);
+  EXPECT_EQ(j["episodes"][0]["wrong_answers"].get<int>(), 0);
+  EXPECT_DOUBLE_EQ(j["summary"]["questions_at_goal"].get<double>(), 0.0);
 }
 
 TEST(Metrics, RejectsInvalidTrajectories) {

@@ -21,7 +21,9 @@ json resultRow(const EvalOptions& o, double askReward, const navgraph::MetricSum
             {"sdtw", s.sdtw},
             {"questions", s.questions},
             {"move_steps", s.moveSteps},
-            {"ask_percentage", s.askPercentage}};
+            {"ask_percentage", s.askPercentage},
+            {"wrong_answers", s.wrongAnswers},
+            {"questions_at_goal", s.questionsAtGoal}};
   if (o.policy == Policy::MC) r["epsilon"] = o.epsilon;
   if (o.policy == Policy::ASA) r["ask_reward"] = askReward;
   return r;

@@ -26,6 +26,11 @@ struct EpisodeScore {
   int steps = 0;           ///< trajectory entries - 1 (R2R trajectory_steps)
   int moves = 0;           ///< entries whose viewpoint differs from the previous one
   int questions = 0;       ///< ask events
+  /// Ask events whose answer is not on a shortest path to the goal: a move that does not
+  /// continue one, or at the goal anything but STOP (an answer equal to the viewpoint is STOP).
+  /// Events without a recorded answer are not counted.
+  int wrongAnswers = 0;
+  int questionsAtGoal = 0;  ///< ask events at the goal viewpoint (where STOP is the right answer)
 };
 
 /// Means over episodes (askPercentage pools all actions: #ask / (#ask + #move)).
@@ -36,6 +41,8 @@ struct MetricSummary {
   double questions = 0;      ///< per episode
   double moveSteps = 0;      ///< per episode
   double askPercentage = 0;  ///< in [0, 1]
+  double wrongAnswers = 0;     ///< per episode
+  double questionsAtGoal = 0;  ///< per episode
 };
 
 /// Scores trajectories against the tasks of a split.
