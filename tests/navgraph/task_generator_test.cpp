@@ -265,8 +265,10 @@ TEST(Dataset, ExtraTrainingHousesLeaveTheUnseenSplitsAsTheyWere) {
   const auto graphs = NavGraphSet::load(out + "/connectivity");
   const std::string extra = datasetScanId(o.seed, 3);
   std::set<std::string> trainScans, seenScans;
-  for (const auto& t : TaskSet::load(out + "/tasks/R2R_train.json", &graphs).tasks()) trainScans.insert(t.scan);
-  for (const auto& t : TaskSet::load(out + "/tasks/R2R_val_seen.json", &graphs).tasks()) seenScans.insert(t.scan);
+  const TaskSet trainTasks = TaskSet::load(out + "/tasks/R2R_train.json", &graphs);
+  const TaskSet seenTasks = TaskSet::load(out + "/tasks/R2R_val_seen.json", &graphs);
+  for (const auto& t : trainTasks.tasks()) trainScans.insert(t.scan);
+  for (const auto& t : seenTasks.tasks()) seenScans.insert(t.scan);
   EXPECT_EQ(trainScans, (std::set<std::string>{datasetScanId(o.seed, 0), extra}));
   EXPECT_EQ(seenScans, trainScans);
   EXPECT_GT(slurp(out + "/tasks/R2R_train.json").size(), train.size());
