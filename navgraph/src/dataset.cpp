@@ -159,9 +159,9 @@ DatasetSummary generateDataset(const DatasetOptions& o) {
     s.twoFloorHouses += work.at("levels").get<int>() > 1;
     const json& tasks = work.at("tasks");
     const size_t nValSeen = std::max<size_t>(1, size_t(double(tasks.size()) * o.valSeenShare + 0.5));
+    const bool unseen = i >= o.trainHouses && i < o.trainHouses + o.unseenHouses;
     for (size_t k = 0; k < tasks.size(); ++k) {
       int which;
-      const bool unseen = i >= o.trainHouses && i < o.trainHouses + o.unseenHouses;
       if (!unseen) {
         which = k + nValSeen >= tasks.size() ? 1 : 0;
       } else {

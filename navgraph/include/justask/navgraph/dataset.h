@@ -4,8 +4,7 @@
 //   <out>/connectivity/<scan>_connectivity.json, connectivity/scans.txt
 //   <out>/tasks/R2R_{train,val_seen,val_unseen,test}.json (+ R2R_test_goals.json)
 // Train and val_seen share houses; val_unseen and test use unseen houses. House i depends on
-// the seed and i only. Resumable: a
-// killed run continues with the houses it had not finished.
+// the seed and i only. Resumable: a killed run continues with the houses it had not finished.
 
 #include <cstdint>
 #include <string>
