@@ -46,6 +46,18 @@ std::string statsPath(const std::string& out, const std::string& scan) {
   return joinPath(out, "work/" + scan + ".json");
 }
 
+// Written into every house's work file; a house whose file has another value (made by an older
+// justask, whose graphs could differ) is built again. 2: graphs and tasks from Embree's portable
+// kernels (scene::RayKernels), the same on every CPU.
+constexpr int kHouseBuilder = 2;
+
+bool houseDone(const std::string& out, const std::string& scan) {
+  const std::string path = statsPath(out, scan);
+  if (!fs::exists(path)) return false;
+  const json work = parseJson(readFile(path), path);
+  return work.value("builder", 0) == kHouseBuilder;
+}
+
 // Builds one house: scene files, connectivity, tasks. The work file, written last, marks it done.
 void buildHouse(const DatasetOptions& o, int index) {
   const std::string scan = datasetScanId(o.seed, index);
@@ -67,6 +79,7 @@ void buildHouse(const DatasetOptions& o, int index) {
   const auto tasks = generateTasks(*built.graph, *house, rays, to, 1000 * (index + 1));
   json work;
   work["scan"] = scan;
+  work["builder"] = kHouseBuilder;
   work["rooms"] = house->rooms.size();
   work["objects"] = house->objects.size();
   work["triangles"] = house->triangleCount();
@@ -106,7 +119,7 @@ DatasetSummary generateDataset(const DatasetOptions& o) {
   const int total = o.trainHouses + o.unseenHouses + o.extraTrainHouses;
   std::vector<int> todo;
   for (int i = 0; i < total; ++i) {
-    if (!fs::exists(statsPath(o.out, datasetScanId(o.seed, i)))) todo.push_back(i);
+    if (!houseDone(o.out, datasetScanId(o.seed, i))) todo.push_back(i);
   }
   DatasetSummary s;
   s.housesBuilt = int(todo.size());

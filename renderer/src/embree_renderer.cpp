@@ -175,7 +175,7 @@ class EmbreeRenderer final : public Renderer {
         throw InvalidArgument(what + "triangle " + std::to_string(t) + ": material index out of range");
       }
     }
-    auto caster = std::make_unique<scene::RayCaster>(s);
+    auto caster = std::make_unique<scene::RayCaster>(s, scene::RayKernels::Native);
     std::vector<ShadeMaterial> mats;
     mats.reserve(s->materials.size());
     for (const auto& m : s->materials) {

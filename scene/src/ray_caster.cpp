@@ -143,7 +143,7 @@ struct RayCaster::Impl {
   }
 };
 
-RayCaster::RayCaster(std::shared_ptr<const Scene> scene) : impl_(std::make_unique<Impl>()) {
+RayCaster::RayCaster(std::shared_ptr<const Scene> scene, RayKernels kernels) : impl_(std::make_unique<Impl>()) {
   if (!scene) throw InvalidArgument("RayCaster: null scene");
   Impl& m = *impl_;
   m.scene = std::move(scene);
@@ -167,7 +167,10 @@ RayCaster::RayCaster(std::shared_ptr<const Scene> scene) : impl_(std::make_uniqu
     m.faceNormals[t] = l > 0 && std::isfinite(l) ? scale(n, 1.0f / l) : Vec3f{0, 0, 0};
   }
 
-  m.device = rtcNewDevice("verbose=0");
+  // Portable: Embree's SSE4.2 kernels, which every x86-64 CPU that Embree runs on has.
+  // (A build without them, e.g. for another architecture, falls back to its default.)
+  if (kernels == RayKernels::Portable) m.device = rtcNewDevice("verbose=0,isa=sse4.2");
+  if (!m.device) m.device = rtcNewDevice("verbose=0");
   if (!m.device) {
     throw Error("Embree: cannot create a device for scene '" + src +
                 "': " + errorName(rtcGetDeviceError(nullptr)));

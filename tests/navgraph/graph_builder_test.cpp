@@ -257,6 +257,25 @@ TEST(GraphBuilder, ProceduralHousesAreMatterportLike) {
   }
 }
 
+TEST(GraphBuilder, ProceduralGraphIsTheSameOnEveryCpu) {
+  // The ray casts behind a graph use Embree's portable kernels, so a house's graph is the same
+  // bytes on every x86-64 CPU (the widest kernels gave other edges on AVX2 than on AVX-512). A
+  // change of these figures means the default dataset changed: every figure made on it too.
+  scene::HouseOptions ho;
+  ho.seed = 11;  // two floors with a staircase
+  const auto house = scene::generateHouse(ho);
+  GraphBuildOptions o;
+  o.seed = 11;
+  o.threads = 2;
+  const GraphBuildResult r = buildNavGraph(house, scene::Robot(), o, house->name);
+  const std::string json = r.graph->toJson();
+  uint64_t h = 1469598103934665603ull;  // FNV-1a
+  for (unsigned char c : json) h = (h ^ c) * 1099511628211ull;
+  EXPECT_EQ(r.graph->size(), 62u);
+  EXPECT_EQ(r.graph->edges().size(), 130u);
+  EXPECT_EQ(h, 0x2086a8f704dec5adull) << std::hex << h;
+}
+
 TEST(GraphBuilder, CommandLineWritesConnectivityFolder) {
   const std::string dir = justask::testing::freshDir("navgraph_build");
   const std::string mesh = dir + "/tworooms.obj";

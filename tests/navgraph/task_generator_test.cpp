@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -237,6 +238,16 @@ TEST(Dataset, SmallDatasetIsCompleteConsistentAndResumable) {
   EXPECT_EQ(again.housesBuilt, 1);
   EXPECT_EQ(slurp(out + "/tasks/R2R_train.json"), train);
   EXPECT_EQ(slurp(out + "/connectivity/" + scan + "_connectivity.json"), conn);
+  // A house built by an older justask (its work file without this builder's version, so its
+  // graph may differ) is built again; the others are kept.
+  const std::string workFile = out + "/work/" + graphs.at(1).scan() + ".json";
+  nlohmann::json work = nlohmann::json::parse(slurp(workFile));
+  ASSERT_TRUE(work.contains("builder"));
+  work.erase("builder");
+  { std::ofstream(workFile) << work.dump(); }
+  EXPECT_EQ(generateDataset(o).housesBuilt, 1);
+  EXPECT_EQ(slurp(out + "/tasks/R2R_train.json"), train);
+  EXPECT_TRUE(nlohmann::json::parse(slurp(workFile)).contains("builder"));
   // Nothing half-written is left behind.
   for (const auto& e : std::filesystem::recursive_directory_iterator(out)) {
     EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();

@@ -249,6 +249,22 @@ TEST(RayCaster, BatchIntersectEqualsClosestHit) {
   }
 }
 
+TEST(RayCaster, PortableAndNativeKernelsAgreeAwayFromEdges) {
+  // Both kernels answer the same query API; only rays that graze an edge may differ, and random
+  // rays in a box room hit faces well inside.
+  const RayCaster portable(boxRoom(), RayKernels::Portable), native(boxRoom(), RayKernels::Native);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> ux(0.1f, 3.9f), uy(0.1f, 2.9f), uz(0.1f, 2.4f), ud(-1, 1);
+  for (int i = 0; i < 500; ++i) {
+    const Vec3f o{ux(rng), uy(rng), uz(rng)}, d{ud(rng), ud(rng), ud(rng)};
+    const RayHit a = portable.closestHit(o, d), b = native.closestHit(o, d);
+    ASSERT_EQ(a.hit, b.hit) << i;
+    if (!a.hit) continue;
+    EXPECT_EQ(a.triangle / 2, b.triangle / 2) << i;  // the same quad (its diagonal may split it)
+    EXPECT_NEAR(a.distance, b.distance, 1e-4f) << i;
+  }
+}
+
 TEST(RayCaster, EmptySceneAndThreads) {
   auto s = std::make_shared<Scene>();
   RayCaster empty(s);

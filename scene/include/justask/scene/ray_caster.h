@@ -39,12 +39,20 @@ struct alignas(64) PacketHit16 {
   int triangle[16];     ///< index into Scene::indices / 3, -1 = no hit
 };
 
+/// Which of Embree's kernels answer the queries. Embree picks the widest the CPU has (SSE4.2,
+/// AVX2, AVX-512), and they do not round alike: a ray grazing a triangle edge can hit with one and
+/// miss with another, so graphs built from many such tests differ between CPUs.
+enum class RayKernels {
+  Portable,  ///< SSE4.2 on every x86-64 CPU: the same answers everywhere (graph and task building)
+  Native,    ///< the widest the CPU has: faster (rendering, where a pixel may differ)
+};
+
 /// A BVH over a Scene's triangles (two-sided, robust traversal). Immutable after construction;
 /// every query is const and thread-safe.
 class RayCaster {
  public:
   /// Builds the BVH once. Throws justask::Error with Embree's message when Embree fails.
-  explicit RayCaster(std::shared_ptr<const Scene> scene);
+  explicit RayCaster(std::shared_ptr<const Scene> scene, RayKernels kernels = RayKernels::Portable);
   ~RayCaster();
   RayCaster(const RayCaster&) = delete;
   RayCaster& operator=(const RayCaster&) = delete;
