@@ -65,7 +65,7 @@ void addAgentCommand(CLI::App& app) {
       }
       config = applyOverrides(config, *overrides);
       config.model.vocabSize = world.vocab.size();
-      config.model.featureSize = world.world.features.dim();
+      config.model.featureSize = world.world.imageDim();
       const navgraph::TaskSet trainTasks = navgraph::TaskSet::load(*train, world.world.graphs.get());
       std::unique_ptr<navgraph::TaskSet> valTasks;
       if (!val->empty()) valTasks = std::make_unique<navgraph::TaskSet>(navgraph::TaskSet::load(*val, world.world.graphs.get()));
@@ -79,7 +79,8 @@ void addAgentCommand(CLI::App& app) {
       data.world.features.requireScans(data.val);
       std::printf("training %s agent: %zu episodes, features %s (D=%d), %d iterations of batch %d -> %s\n",
                   train::policyName(config.policy).c_str(), data.train.size(),
-                  w->features.empty() ? "blind" : w->features.c_str(), config.model.featureSize, config.iterations,
+                  !w->pixels.empty() ? (config.fineTuneCnn ? "end to end, CNN fine-tuned" : "end to end, CNN frozen")
+                  : w->features.empty() ? "blind" : w->features.c_str(), config.model.featureSize, config.iterations,
                   config.batchSize, out->c_str());
       const auto s = train::trainAgent(config, data, *out, *resume, *init, !*quiet);
       std::printf("trained %d iterations in %.1f s; best val SR %.3f at iteration %d; agent: %s\n", s.iterations,

@@ -1,6 +1,8 @@
 #include "agent_setup.h"
 
+#include "justask/agent/onnx_export.h"
 #include "justask/core/error.h"
+#include "justask/features/precompute.h"
 
 namespace justask::app {
 
@@ -8,6 +10,11 @@ void addWorldOptions(CLI::App* cmd, WorldOptions& o) {
   cmd->add_option("--graphs", o.graphs, "Connectivity folder (with scans.txt)")->required();
   cmd->add_option("--vocab", o.vocab, "Vocabulary (train_vocab.txt)")->required();
   cmd->add_option("--features", o.features, "Feature store (.tsv / .h5); without it the agent is blind");
+  cmd->add_option("--pixels", o.pixels,
+                  "End to end: render the 36 views of every viewpoint of this dataset folder (scans/<scan>/<scan>.glb) "
+                  "and run the CNN on them inside the rollout, instead of --features");
+  cmd->add_option("--cnn", o.cnn, "End to end: the CNN (ONNX written by this project; default: the default CNN)");
+  cmd->add_option("--image-size", o.imageSize, "End to end: rendered view side, pixels")->capture_default_str();
 }
 
 World loadWorld(const WorldOptions& o) {
@@ -20,6 +27,20 @@ World loadWorld(const WorldOptions& o) {
     if (w.store->empty()) throw InvalidArgument("feature store " + o.features + " is empty");
     w.world.features = agent::ViewFeatureTable(*w.store, *w.world.graphs);
   }
+  if (!o.pixels.empty()) {
+    if (!o.features.empty()) throw InvalidArgument("--pixels and --features exclude each other: the CNN makes the features");
+    const std::string model = o.cnn.empty() ? features::defaultCnnPath() : o.cnn;
+    const agent::NetSpec spec = agent::readOnnx(model);
+    features::ViewImageOptions vo;
+    vo.dataset = o.pixels;
+    vo.size = o.imageSize;
+    for (int s = 0; s < w.world.graphs->size(); ++s) vo.scans.push_back(w.world.graphs->at(s).scan());
+    w.images = std::make_shared<features::ViewImageSet>(features::renderViewImages(vo));
+    w.world.pixels = std::make_shared<agent::PixelInput>(*w.images, *w.world.graphs, spec,
+                                                         features::modelExtractorOptions(model).pre);
+  } else if (!o.cnn.empty()) {
+    throw InvalidArgument("--cnn " + o.cnn + " needs --pixels (end-to-end input)");
+  }
   return w;
 }
 
@@ -29,10 +50,10 @@ void checkAgentMatches(const agent::LoadedAgent& a, const World& w, const std::s
     throw InvalidArgument(file + ": the agent has a vocabulary of " + std::to_string(c.vocabSize) +
                           " words but --vocab has " + std::to_string(w.vocab.size()));
   }
-  if (c.featureSize != w.world.features.dim()) {
+  if (c.featureSize != w.world.imageDim()) {
     throw InvalidArgument(file + ": the agent expects image features of size " + std::to_string(c.featureSize) +
-                          (c.featureSize == 0 ? " (blind)" : "") + " but --features gives " +
-                          std::to_string(w.world.features.dim()));
+                          (c.featureSize == 0 ? " (blind)" : "") + " but " + (w.world.pixels ? "--cnn" : "--features") +
+                          " gives " + std::to_string(w.world.imageDim()));
   }
 }
 
@@ -49,11 +70,13 @@ void addTrainOverrides(CLI::App* cmd, TrainOverrides& o) {
   cmd->add_option("--ml-weight", o.mlWeight, "Imitation weight (EnvDrop: 0.2)");
   cmd->add_option("--noise", o.noise, "Oracle answer noise C while training");
   cmd->add_option("--seed", o.seed, "Seed");
+  cmd->add_flag("--fine-tune-cnn", o.fineTuneCnn, "End to end (--pixels): train the CNN jointly with the agent");
 }
 
 train::TrainConfig applyOverrides(train::TrainConfig c, const TrainOverrides& o) {
   nlohmann::json j = nlohmann::json::object();
   if (!o.policy.empty()) j["policy"] = o.policy;
+  if (o.fineTuneCnn) j["fine_tune_cnn"] = true;
   if (o.iterations >= 0) j["iterations"] = o.iterations;
   if (o.batchSize >= 0) j["batch_size"] = o.batchSize;
   if (o.evalEvery >= 0) j["eval_every"] = o.evalEvery;

@@ -9,6 +9,7 @@
 #include "justask/agent/model_io.h"
 #include "justask/agent/speaker.h"
 #include "justask/features/feature_store.h"
+#include "justask/features/view_images.h"
 #include "justask/navgraph/tokenizer.h"
 #include "justask/train/trainer.h"
 
@@ -18,12 +19,16 @@ struct WorldOptions {
   std::string graphs;    ///< connectivity folder
   std::string vocab;     ///< train_vocab.txt
   std::string features;  ///< feature store; empty = blind
+  std::string pixels;    ///< end to end: dataset folder whose views are rendered; empty = none
+  std::string cnn;       ///< end to end: ONNX CNN; empty = the default CNN
+  int imageSize = 112;   ///< end to end: square view side, pixels
 };
 
 struct World {
   train::AgentWorld world;
   navgraph::Vocab vocab{{"<PAD>", "<UNK>", "<EOS>", "<BOS>"}};
   std::shared_ptr<features::FeatureStore> store;  ///< keeps the features alive
+  std::shared_ptr<features::ViewImageSet> images;  ///< keeps the rendered views alive (end to end)
 };
 
 void addWorldOptions(CLI::App* cmd, WorldOptions& o);
@@ -38,6 +43,7 @@ struct TrainOverrides {
   std::string policy;
   int iterations = -1, batchSize = -1, evalEvery = -1, evalEpisodes = -1, threads = -1, hidden = -1;
   double askReward = -1e300, maxMinutes = -1, mlWeight = -1, noise = -1;
+  bool fineTuneCnn = false;
   long long seed = -1;
 };
 void addTrainOverrides(CLI::App* cmd, TrainOverrides& o);

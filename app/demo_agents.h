@@ -12,8 +12,8 @@ struct DemoAgentOptions {
   std::string out;            ///< the demo's output folder
   std::string unseenFeatures; ///< features of the val_unseen / test houses (default CNN)
   bool retrain = false;       ///< train the agents instead of using assets/agents
-  int baseIterations = 1300;  ///< --retrain (the shipped base agent: best of 1,302 iterations)
-  int asaIterations = 400;    ///< --retrain (the shipped ASA agent: best of 380 iterations)
+  int baseIterations = 2600;  ///< --retrain (the shipped base agent: best of 2,600 iterations, at 2,500)
+  int asaIterations = 400;    ///< --retrain (the shipped ASA agent: best of 400 iterations)
   int snapshotEpisodes = 40;  ///< episodes whose questions get snapshots
   uint64_t seed = 1;
 };

@@ -5,6 +5,7 @@ add_library(justask_features STATIC
   src/feature_store.cpp
   src/extractor.cpp
   src/precompute.cpp
+  src/view_images.cpp
 )
 target_include_directories(justask_features PUBLIC include PRIVATE src)
 # Where defaultCnnPath() looks last for assets/models/default_cnn.onnx.

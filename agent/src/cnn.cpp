@@ -1,5 +1,7 @@
 #include "justask/agent/cnn.h"
 
+#include "net_run.h"
+
 #include <ATen/ATen.h>
 #include <ATen/Parallel.h>
 #include <c10/core/InferenceMode.h>
@@ -200,27 +202,30 @@ TorchNet::~TorchNet() = default;
 
 int TorchNet::dim() const { return impl_->spec.featureDim(); }
 
-std::vector<float> TorchNet::forward(const float* input, int n, int height, int width) const {
-  c10::InferenceMode guard;
-  const NetSpec& s = impl_->spec;
-  at::Tensor x = at::from_blob(const_cast<float*>(input), {n, s.inputChannels, height, width}, at::kFloat);
+torch::Tensor runNetSpec(const NetSpec& s, const std::vector<torch::Tensor>& weight,
+                         const std::vector<torch::Tensor>& bias, const torch::Tensor& x) {
   std::vector<at::Tensor> out(s.nodes.size());
   for (size_t i = 0; i < s.nodes.size(); ++i) {
     const NetNode& nd = s.nodes[i];
     const at::Tensor& a = nd.inputs[0] < 0 ? x : out[size_t(nd.inputs[0])];
     at::Tensor y;
     switch (nd.op) {
-      case NetOp::Conv:
-        y = at::conv2d(a, impl_->weight[i], impl_->bias[i], {nd.stride, nd.stride}, {nd.pad, nd.pad});
-        break;
+      case NetOp::Conv: y = at::conv2d(a, weight[i], bias[i], {nd.stride, nd.stride}, {nd.pad, nd.pad}); break;
       case NetOp::MaxPool: y = at::max_pool2d(a, {nd.kernel, nd.kernel}, {nd.stride, nd.stride}, {nd.pad, nd.pad}); break;
       case NetOp::Add: y = a + out[size_t(nd.inputs[1])]; break;
       case NetOp::GlobalAveragePool: y = a.mean({2, 3}, true); break;
     }
-    if (nd.relu) y = at::relu_(y);
+    if (nd.relu) y = at::relu(y);
     out[i] = y;
   }
-  at::Tensor f = out.back().reshape({n, -1}).contiguous();
+  return out.back().reshape({x.size(0), -1});
+}
+
+std::vector<float> TorchNet::forward(const float* input, int n, int height, int width) const {
+  c10::InferenceMode guard;
+  const NetSpec& s = impl_->spec;
+  at::Tensor x = at::from_blob(const_cast<float*>(input), {n, s.inputChannels, height, width}, at::kFloat);
+  at::Tensor f = runNetSpec(s, impl_->weight, impl_->bias, x).contiguous();
   return std::vector<float>(f.data_ptr<float>(), f.data_ptr<float>() + f.numel());
 }
 

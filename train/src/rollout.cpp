@@ -119,20 +119,23 @@ int nearestHeadingIndex(double heading) {
 }
 
 void fillViewFeatures(const AgentWorld& world, int scan, int vp, int headingIndex, float* out) {
-  const int D = world.features.dim(), A = agent::kAngleFeatureSize, F = D + A;
-  const float* img = D > 0 ? world.features.get(scan, vp) : nullptr;
+  const int D = world.imageDim(), A = agent::kAngleFeatureSize, F = D + A;
+  const float* img = D > 0 && !world.pixels ? world.features.get(scan, vp) : nullptr;
   const auto& angles = agent::viewAngleFeatures(headingIndex);
   for (int v = 0; v < 36; ++v) {
-    if (D > 0) std::copy(img + int64_t(v) * D, img + int64_t(v + 1) * D, out + int64_t(v) * F);
+    if (img) std::copy(img + int64_t(v) * D, img + int64_t(v + 1) * D, out + int64_t(v) * F);
+    else std::fill(out + int64_t(v) * F, out + int64_t(v) * F + D, 0.0f);
     std::copy(angles.begin() + v * A, angles.begin() + (v + 1) * A, out + int64_t(v) * F + D);
   }
 }
 
 void fillCandidateFeature(const AgentWorld& world, int scan, int vp, const navgraph::CandidateView& c, float* out) {
-  const int D = world.features.dim();
-  if (D > 0) {
+  const int D = world.imageDim();
+  if (D > 0 && !world.pixels) {
     const float* img = world.features.get(scan, vp);
     std::copy(img + int64_t(c.viewIndex) * D, img + int64_t(c.viewIndex + 1) * D, out);
+  } else {
+    std::fill(out, out + D, 0.0f);
   }
   agent::angleFeature(c.heading, c.elevation, out + D);
 }
@@ -148,12 +151,12 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
                       const RolloutOptions& o, std::mt19937_64& rng) {
   const int B = int(batch.size());
   if (B == 0) throw InvalidArgument("rollout: empty batch");
-  const int D = world.features.dim();
+  const int D = world.imageDim();
   const int A = model->config().angleSize;
   if (A != kAngleFeatureSize) throw InvalidArgument("rollout: angle_size must be 128");
   if (model->config().featureSize != D) {
     throw InvalidArgument("rollout: the model expects features of size " + std::to_string(model->config().featureSize) +
-                          " but the feature store gives " + std::to_string(D));
+                          " but " + (world.pixels ? "the CNN" : "the feature store") + " gives " + std::to_string(D));
   }
   const int F = D + A;
   const bool teacher = o.feedback == Feedback::Teacher;
@@ -250,6 +253,27 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
       }
       agent::angleFeature(s.headingIndex * navgraph::kHeadingIncrement,
                           (s.elevationIndex - 1) * navgraph::kElevationIncrement, aptr + int64_t(r) * A);
+    }
+
+    if (world.pixels) {
+      // End to end: the CNN's features of the 36 views, into the views and the candidates.
+      std::vector<std::pair<int, int>> where(static_cast<size_t>(R));
+      std::vector<int64_t> viewIdx(size_t(R) * size_t(K), 0);
+      std::vector<float> isView(size_t(R) * size_t(K), 0.0f);
+      for (int r = 0; r < R; ++r) {
+        where[size_t(r)] = {batch[size_t(rows[size_t(r)])]->scan, st[size_t(rows[size_t(r)])].vp};
+        const auto& cl = *cands[size_t(r)];
+        for (size_t k = 0; k < cl.size(); ++k) {
+          viewIdx[size_t(r) * size_t(K) + k] = cl[k].viewIndex;
+          isView[size_t(r) * size_t(K) + k] = 1.0f;
+        }
+      }
+      const torch::Tensor img = world.pixels->features(where);  // [R, 36, D]
+      views = views + torch::constant_pad_nd(img, {0, A});
+      const auto idx = torch::from_blob(viewIdx.data(), {R, K, 1}, torch::kInt64).expand({R, K, D}).contiguous();
+      // Owned copies: autograd keeps both for the backward pass, after these vectors are gone.
+      const auto keepView = torch::from_blob(isView.data(), {R, K, 1}).clone();
+      candFeat = candFeat + torch::constant_pad_nd(img.gather(1, idx) * keepView, {0, A});
     }
 
     auto [next, logits] = model->step(action, views, candFeat, candMask, state, enc);

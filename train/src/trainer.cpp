@@ -1,5 +1,7 @@
 #include "justask/train/trainer.h"
 
+#include "justask/agent/onnx_export.h"
+
 #include "run_state.h"
 
 #include <algorithm>
@@ -43,6 +45,8 @@ nlohmann::json TrainConfig::toJson() const {
           {"ask_imitation", askImitation},
           {"max_questions", maxQuestions},
           {"noise", noise},
+          {"fine_tune_cnn", fineTuneCnn},
+          {"cnn_learning_rate", cnnLearningRate},
           {"eval_every", evalEvery},
           {"eval_episodes", evalEpisodes},
           {"seed", seed},
@@ -95,6 +99,8 @@ TrainConfig TrainConfig::fromJson(const nlohmann::json& j, TrainConfig c) {
     else if (k == "ask_imitation") boolean(c.askImitation);
     else if (k == "max_questions") integer(c.maxQuestions, 0);
     else if (k == "noise") number(c.noise, 0, 1);
+    else if (k == "fine_tune_cnn") boolean(c.fineTuneCnn);
+    else if (k == "cnn_learning_rate") number(c.cnnLearningRate, 0, 1);
     else if (k == "eval_every") integer(c.evalEvery, 1);
     else if (k == "eval_episodes") integer(c.evalEpisodes, 0);
     else if (k == "seed") {
@@ -160,6 +166,7 @@ IterationResult trainIteration(agent::EnvDropModel& model, torch::optim::Optimiz
   }
   loss.backward();
   torch::nn::utils::clip_grad_norm_(model->parameters(), config.gradClip);
+  if (config.fineTuneCnn && world.pixels) torch::nn::utils::clip_grad_norm_(world.pixels->cnn()->parameters(), config.gradClip);
   optim.step();
   return r;
 }
@@ -203,10 +210,41 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
   torch::manual_seed(config.seed);
   setUpTrainingProcess(config);
   agent::EnvDropModel model(config.model);
-  torch::optim::RMSprop optim(model->parameters(), torch::optim::RMSpropOptions(config.learningRate));
+  // End to end: the CNN is frozen, or trained in its own parameter group and checkpointed with
+  // the agent (one module holding both).
+  const std::shared_ptr<agent::PixelInput> pixels = data.world.pixels;
+  if (config.fineTuneCnn && !pixels) {
+    throw InvalidArgument("train config key 'fine_tune_cnn': needs end-to-end input (rendered views and a CNN)");
+  }
+  if (pixels) {
+    for (auto& p : pixels->cnn()->parameters()) p.set_requires_grad(config.fineTuneCnn);
+  }
+  std::vector<torch::optim::OptimizerParamGroup> groups;
+  groups.emplace_back(model->parameters(), std::make_unique<torch::optim::RMSpropOptions>(config.learningRate));
+  if (config.fineTuneCnn) {
+    groups.emplace_back(pixels->cnn()->parameters(), std::make_unique<torch::optim::RMSpropOptions>(config.cnnLearningRate));
+  }
+  torch::optim::RMSprop optim(std::move(groups), torch::optim::RMSpropOptions(config.learningRate));
+  torch::nn::Module joint;
+  joint.register_module("agent", model.ptr());
+  if (config.fineTuneCnn) joint.register_module("cnn", pixels->cnn().ptr());
+  torch::nn::Module& saved = config.fineTuneCnn ? joint : *model;
+  auto saveCnn = [&](const std::string& name, const std::string& doc) {
+    if (!config.fineTuneCnn) return;
+    agent::NetSpec spec = pixels->cnn()->toSpec();
+    spec.name = name;
+    agent::writeOnnx(spec, joinPath(outDir, name + ".onnx"), doc);
+    const features::Preprocess& pre = pixels->preprocess();
+    const json sidecar = {{"model", name + ".onnx"},
+                          {"feature_dim", spec.featureDim()},
+                          {"fine_tuned", doc},
+                          {"preprocess", {{"resize", spec.inputSize}, {"crop", spec.inputSize}, {"bgr", pre.bgr},
+                                          {"mean", pre.mean}, {"std", pre.std}, {"scale", pre.scale}}}};
+    writeFileAtomic(joinPath(outDir, name + ".json"), sidecar.dump(2) + "\n");
+  };
 
   if (resume) {
-    restoreCheckpoint(ckptPath, "model", *model, optim);
+    restoreCheckpoint(ckptPath, "model", saved, optim);
     truncateLog(logPath, startIter, false);
     truncateLog(csvPath, startIter, true);
   } else {
@@ -232,7 +270,7 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
   if (!log || !csv) throw IoError("cannot append to " + logPath + " / " + csvPath);
 
   auto saveCheckpoint = [&](int iteration, double seconds) {
-    writeCheckpoint(ckptPath, "model", *model, optim,
+    writeCheckpoint(ckptPath, "model", saved, optim,
                     {{"config", config.toJson()}, {"iteration", iteration}, {"rng", rngState(rng)},
                      {"best_sr", bestSr}, {"best_iteration", bestIter}, {"seconds", seconds}});
   };
@@ -282,6 +320,7 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
         bestSr = r.summary.successRate;
         bestIter = done;
         agent::saveAgent(joinPath(outDir, "best.pt"), model, agentMeta(done, &r.summary));
+        saveCnn("best_cnn", "fine-tuned with the agent of best.pt (iteration " + std::to_string(done) + ")");
       }
     }
     log << line.dump() << "\n" << std::flush;
@@ -295,7 +334,11 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
   bar.finish();
   saveCheckpoint(iter, elapsedBefore + clock.seconds());
   agent::saveAgent(joinPath(outDir, "last.pt"), model, agentMeta(iter, nullptr));
-  if (bestSr < 0) agent::saveAgent(joinPath(outDir, "best.pt"), model, agentMeta(iter, nullptr));
+  saveCnn("last_cnn", "fine-tuned with the agent of last.pt (iteration " + std::to_string(iter) + ")");
+  if (bestSr < 0) {
+    agent::saveAgent(joinPath(outDir, "best.pt"), model, agentMeta(iter, nullptr));
+    saveCnn("best_cnn", "fine-tuned with the agent of best.pt (iteration " + std::to_string(iter) + ")");
+  }
   summary.iterations = iter;
   summary.seconds = elapsedBefore + clock.seconds();
   summary.bestSuccess = bestSr;

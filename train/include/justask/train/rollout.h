@@ -10,6 +10,7 @@
 
 #include "justask/agent/model.h"
 #include "justask/agent/nav_env.h"
+#include "justask/agent/pixel_input.h"
 #include "justask/navgraph/candidates.h"
 #include "justask/navgraph/trajectory.h"
 
@@ -31,7 +32,11 @@ std::string policyName(Policy p);
 struct AgentWorld {
   std::shared_ptr<const navgraph::NavGraphSet> graphs;
   std::shared_ptr<const navgraph::CandidateIndex> candidates;
-  agent::ViewFeatureTable features;  ///< blind when empty
+  agent::ViewFeatureTable features;  ///< blind when empty (and no pixels)
+  /// End to end: the CNN runs on the rendered views inside the rollout (features unused).
+  std::shared_ptr<agent::PixelInput> pixels;
+  /// D, the image feature size the agent sees: the CNN's with pixels, else the store's.
+  int imageDim() const { return pixels ? pixels->dim() : features.dim(); }
 };
 
 struct RolloutOptions {
@@ -69,7 +74,8 @@ struct RolloutResult {
 /// The heading index (0..11, 30 degrees each) nearest a heading in radians.
 int nearestHeadingIndex(double heading);
 /// The 36 view features [36, D + 128] of `vp` seen with heading index `headingIndex`: the
-/// image features (none when blind) and the angle features relative to that heading.
+/// image features (none when blind; zeros with pixels: the rollout adds the CNN's) and the
+/// angle features relative to that heading.
 void fillViewFeatures(const AgentWorld& world, int scan, int vp, int headingIndex, float* out);
 /// The feature [D + 128] of candidate `c` of `vp`: the image feature of its view and its angle.
 void fillCandidateFeature(const AgentWorld& world, int scan, int vp, const navgraph::CandidateView& c, float* out);

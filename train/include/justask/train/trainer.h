@@ -33,6 +33,8 @@ struct TrainConfig {
   bool askImitation = false;     ///< ASA: also imitate asking where the agent's own move is wrong
   int maxQuestions = 10;
   double noise = 0.0;            ///< oracle noise while training
+  bool fineTuneCnn = false;      ///< end to end (AgentWorld::pixels): train the CNN jointly
+  double cnnLearningRate = 1e-5; ///< its learning rate (RMSprop, its own parameter group)
   int evalEvery = 500;           ///< iterations between validations (and checkpoints)
   int evalEpisodes = 0;          ///< validation episodes (0 = all)
   uint64_t seed = 1;
@@ -67,6 +69,9 @@ struct TrainSummary {
 /// `resume`: continue from outDir/checkpoint.pt (the stored config is used, except that the run
 /// ends at config.iterations and config.maxMinutes apply; the checkpoint must exist).
 /// `init`: an agent file whose weights start the run (e.g. ASA from a trained base agent).
+/// End to end (data.world.pixels): the CNN runs on the rendered views; with fineTuneCnn its
+/// weights are trained too, kept in checkpoint.pt, and written beside best.pt / last.pt as
+/// best_cnn.onnx / last_cnn.onnx (with a JSON sidecar), the feature net the agent goes with.
 TrainSummary trainAgent(const TrainConfig& config, const TrainData& data, const std::string& outDir, bool resume,
                         const std::string& init = "", bool progress = true);
 
