@@ -6,10 +6,11 @@
 
 namespace justask::app {
 
-void addWorldOptions(CLI::App* cmd, WorldOptions& o) {
+void addWorldOptions(CLI::App* cmd, WorldOptions& o, bool pixels) {
   cmd->add_option("--graphs", o.graphs, "Connectivity folder (with scans.txt)")->required();
   cmd->add_option("--vocab", o.vocab, "Vocabulary (train_vocab.txt)")->required();
   cmd->add_option("--features", o.features, "Feature store (.tsv / .h5); without it the agent is blind");
+  if (!pixels) return;
   cmd->add_option("--pixels", o.pixels,
                   "End to end: render the 36 views of every viewpoint of this dataset folder (scans/<scan>/<scan>.glb) "
                   "and run the CNN on them inside the rollout, instead of --features");
@@ -18,6 +19,10 @@ void addWorldOptions(CLI::App* cmd, WorldOptions& o) {
 }
 
 World loadWorld(const WorldOptions& o) {
+  if (!o.pixels.empty() && !o.features.empty()) {
+    throw InvalidArgument("--pixels and --features exclude each other: the CNN makes the features");
+  }
+  if (o.pixels.empty() && !o.cnn.empty()) throw InvalidArgument("--cnn " + o.cnn + " needs --pixels (end-to-end input)");
   World w;
   w.world.graphs = std::make_shared<const navgraph::NavGraphSet>(navgraph::NavGraphSet::load(o.graphs));
   w.world.candidates = std::make_shared<const navgraph::CandidateIndex>(w.world.graphs);
@@ -28,7 +33,6 @@ World loadWorld(const WorldOptions& o) {
     w.world.features = agent::ViewFeatureTable(*w.store, *w.world.graphs);
   }
   if (!o.pixels.empty()) {
-    if (!o.features.empty()) throw InvalidArgument("--pixels and --features exclude each other: the CNN makes the features");
     const std::string model = o.cnn.empty() ? features::defaultCnnPath() : o.cnn;
     const agent::NetSpec spec = agent::readOnnx(model);
     features::ViewImageOptions vo;
@@ -38,8 +42,6 @@ World loadWorld(const WorldOptions& o) {
     w.images = std::make_shared<features::ViewImageSet>(features::renderViewImages(vo));
     w.world.pixels = std::make_shared<agent::PixelInput>(*w.images, *w.world.graphs, spec,
                                                          features::modelExtractorOptions(model).pre);
-  } else if (!o.cnn.empty()) {
-    throw InvalidArgument("--cnn " + o.cnn + " needs --pixels (end-to-end input)");
   }
   return w;
 }

@@ -31,7 +31,8 @@ struct World {
   std::shared_ptr<features::ViewImageSet> images;  ///< keeps the rendered views alive (end to end)
 };
 
-void addWorldOptions(CLI::App* cmd, WorldOptions& o);
+/// `pixels`: also the end-to-end options (--pixels, --cnn, --image-size).
+void addWorldOptions(CLI::App* cmd, WorldOptions& o, bool pixels = true);
 World loadWorld(const WorldOptions& o);
 /// Refuses an agent whose vocabulary size or feature size differs from the world's.
 void checkAgentMatches(const agent::LoadedAgent& a, const World& w, const std::string& file);

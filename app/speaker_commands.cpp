@@ -23,7 +23,7 @@ void addSpeakerCommand(CLI::App& app) {
     auto o = std::make_shared<train::SpeakerTrainOptions>();
     auto quiet = std::make_shared<bool>(false);
     auto resume = std::make_shared<bool>(false);
-    addWorldOptions(t, *w);
+    addWorldOptions(t, *w, false);  // the speaker reads feature stores
     t->add_option("--train", *trainFile, "R2R training task file")->required();
     t->add_option("--val", *val, "R2R task file for BLEU (best.pt by it)");
     t->add_option("--out", *out, "Run folder (log.csv, checkpoint.pt, best.pt, last.pt)")->required();
@@ -56,7 +56,7 @@ void addSpeakerCommand(CLI::App& app) {
     auto w = std::make_shared<WorldOptions>();
     auto file = std::make_shared<std::string>();
     auto tasksFile = std::make_shared<std::string>();
-    addWorldOptions(e, *w);
+    addWorldOptions(e, *w, false);  // the speaker reads feature stores
     e->add_option("--speaker", *file, "Speaker file")->required();
     e->add_option("--tasks", *tasksFile, "R2R task file")->required();
     e->callback([=] {
@@ -73,7 +73,7 @@ void addSpeakerCommand(CLI::App& app) {
     auto file = std::make_shared<std::string>();
     auto tasksFile = std::make_shared<std::string>();
     auto out = std::make_shared<std::string>();
-    addWorldOptions(d, *w);
+    addWorldOptions(d, *w, false);  // the speaker reads feature stores
     d->add_option("--speaker", *file, "Speaker file")->required();
     d->add_option("--tasks", *tasksFile, "R2R task file of the paths (their instructions are ignored)")->required();
     d->add_option("--out", *out, "R2R task file to write")->required();

@@ -547,3 +547,24 @@ TEST_F(Cli, AgentTrainEvalExperimentAndReport) {
 }
 
 }  // namespace
+
+TEST_F(Cli, AgentEndToEndOptionErrorsAreNamed) {
+  const std::string vocab = (dir_ / "vocab.txt").string();
+  ASSERT_EQ(run({"vocab", "--tasks", tasks_.string(), "--min-count", "1", "--out", vocab}).code, 0);
+  const std::vector<std::string> base = {"agent", "train", "--graphs", graphs_.string(), "--vocab", vocab,
+                                         "--train", tasks_.string(), "--out", (dir_ / "run").string()};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> a = base;
+    a.insert(a.end(), extra.begin(), extra.end());
+    return expectOneErrorLine(run(a));
+  };
+  const std::string missing = (dir_ / "no_dataset").string();
+  std::string line = with({"--pixels", missing});
+  EXPECT_NE(line.find(missing), std::string::npos) << line;
+  line = with({"--pixels", missing, "--features", "f.h5"});
+  EXPECT_NE(line.find("--pixels and --features"), std::string::npos) << line;
+  line = with({"--cnn", "m.onnx"});
+  EXPECT_NE(line.find("--cnn m.onnx needs --pixels"), std::string::npos) << line;
+  line = with({"--fine-tune-cnn"});
+  EXPECT_NE(line.find("fine_tune_cnn"), std::string::npos) << line;
+}
