@@ -6,6 +6,7 @@ add_library(justask_features STATIC
   src/extractor.cpp
   src/precompute.cpp
   src/view_images.cpp
+  src/dataset_scans.cpp
 )
 target_include_directories(justask_features PUBLIC include PRIVATE src)
 # Where defaultCnnPath() looks last for assets/models/default_cnn.onnx.

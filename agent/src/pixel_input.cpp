@@ -42,10 +42,12 @@ NetSpec NetModuleImpl::toSpec() const {
 PixelInput::PixelInput(const features::ViewImageSet& images, const navgraph::NavGraphSet& graphs, const NetSpec& cnn,
                        const features::Preprocess& pre)
     : images_(images), graphs_(graphs), cnn_(nullptr), pre_(pre) {
+  if (cnn.inputChannels != 3) throw InvalidArgument("end-to-end CNN '" + cnn.name + "' needs 3 input channels, has " + std::to_string(cnn.inputChannels));
   NetSpec spec = cnn;
   spec.inputSize = images.size();  // the views' size (the nets here are fully convolutional)
   cnn_ = NetModule(spec);
-  if (cnn.inputChannels != 3) throw InvalidArgument("end-to-end CNN '" + cnn.name + "' needs 3 input channels, has " + std::to_string(cnn.inputChannels));
+  mean_ = torch::tensor({pre.mean[0], pre.mean[1], pre.mean[2]}).view({1, 3, 1, 1});
+  std_ = torch::tensor({pre.std[0], pre.std[1], pre.std[2]}).view({1, 3, 1, 1});
   table_.resize(size_t(graphs.size()));
   for (int s = 0; s < graphs.size(); ++s) {
     const navgraph::NavGraph& g = graphs.at(s);
@@ -65,9 +67,7 @@ torch::Tensor PixelInput::input(int scan, int vp) const {
   torch::Tensor x = torch::from_blob(const_cast<uint8_t*>(p), {36, S, S, 3}, torch::kUInt8).permute({0, 3, 1, 2});
   if (pre_.bgr) x = x.flip(1);
   x = x.to(torch::kFloat) * pre_.scale;
-  const auto mean = torch::tensor({pre_.mean[0], pre_.mean[1], pre_.mean[2]}).view({1, 3, 1, 1});
-  const auto sd = torch::tensor({pre_.std[0], pre_.std[1], pre_.std[2]}).view({1, 3, 1, 1});
-  return ((x - mean) / sd).contiguous();
+  return ((x - mean_) / std_).contiguous();
 }
 
 torch::Tensor PixelInput::features(const std::vector<std::pair<int, int>>& viewpoints) {

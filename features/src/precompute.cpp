@@ -28,6 +28,8 @@
 #include "justask/renderer/panorama.h"
 #include "justask/scene/mesh_io.h"
 
+#include "dataset_scans.h"
+
 namespace justask::features {
 
 namespace {
@@ -352,38 +354,11 @@ PrecomputeResult precomputeFeatures(const PrecomputeOptions& opt) {
   std::error_code ec;
   if (opt.dataset.empty() || !fs::is_directory(opt.dataset, ec))
     throw IoError("features: dataset folder '" + opt.dataset + "' not found");
-  const std::string connDir = joinPath(opt.dataset, "connectivity");
-  std::vector<std::string> scans = opt.scans;
-  if (scans.empty()) {
-    const std::string list = joinPath(connDir, "scans.txt");
-    if (!fs::is_regular_file(list, ec))
-      throw IoError("features: " + list + " not found (is '" + opt.dataset + "' a dataset folder?)");
-    scans = navgraph::readScanList(list);
-  }
-  if (scans.empty()) throw InvalidArgument("features: " + opt.dataset + ": no scans");
-  {
-    std::set<std::string> uniq(scans.begin(), scans.end());
-    if (uniq.size() != scans.size()) throw InvalidArgument("features: a scan is listed twice");
-  }
+  const std::vector<std::string> scans = datasetScanNames(opt.dataset, opt.scans, "features");
   res.model = opt.model.empty() ? defaultCnnPath() : opt.model;
   if (!fs::is_regular_file(res.model, ec)) throw IoError("features: model file '" + res.model + "' not found");
-
-  struct Scan {
-    std::string id, mesh;
-    std::shared_ptr<const navgraph::NavGraph> graph;
-  };
-  std::vector<Scan> scanList;
-  for (const auto& s : scans) {
-    Scan sc;
-    sc.id = s;
-    const std::string conn = joinPath(connDir, s + "_connectivity.json");
-    if (!fs::is_regular_file(conn, ec)) throw IoError("features: " + conn + ": connectivity of scan '" + s + "' not found");
-    sc.graph = navgraph::NavGraph::loadFile(conn, s);
-    sc.mesh = joinPath(joinPath(joinPath(opt.dataset, "scans"), s), s + ".glb");
-    if (!fs::is_regular_file(sc.mesh, ec)) throw IoError("features: " + sc.mesh + ": mesh of scan '" + s + "' not found");
-    res.viewpoints += size_t(sc.graph->size());
-    scanList.push_back(std::move(sc));
-  }
+  const std::vector<DatasetScan> scanList = loadDatasetScans(opt.dataset, scans, "features");
+  for (const auto& sc : scanList) res.viewpoints += size_t(sc.graph->size());
 
   const std::string logPath = workLogPath(opt.out);
   if (fs::exists(opt.out, ec) && !fs::exists(logPath, ec)) {
@@ -477,7 +452,7 @@ PrecomputeResult precomputeFeatures(const PrecomputeOptions& opt) {
       try {
         double busy = 0;
         for (const auto& [s, vps] : todo) {
-          const Scan& sc = scanList[s];
+          const DatasetScan& sc = scanList[s];
           Stopwatch t;
           rend->setScene(scene::loadScene(sc.mesh));
           for (int i : vps) {

@@ -1,7 +1,5 @@
 #include "justask/features/view_images.h"
 
-#include <filesystem>
-
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
 #include "justask/core/progress.h"
@@ -10,19 +8,13 @@
 #include "justask/renderer/panorama.h"
 #include "justask/scene/mesh_io.h"
 
-namespace justask::features {
+#include "dataset_scans.h"
 
-namespace fs = std::filesystem;
+namespace justask::features {
 
 const uint8_t* ViewImageSet::find(const std::string& scan, const std::string& viewpoint) const {
   const auto it = index_.find(FeatureStore::key(scan, viewpoint));
   return it == index_.end() ? nullptr : bytes_.data() + it->second * bytesPerViewpoint();
-}
-
-const uint8_t* ViewImageSet::get(const std::string& scan, const std::string& viewpoint) const {
-  const uint8_t* p = find(scan, viewpoint);
-  if (!p) throw NotFound("rendered views: none for " + FeatureStore::key(scan, viewpoint));
-  return p;
 }
 
 void ViewImageSet::add(const std::string& scan, const std::string& viewpoint,
@@ -36,34 +28,16 @@ void ViewImageSet::add(const std::string& scan, const std::string& viewpoint,
                             std::to_string(v.height) + ", expected " + std::to_string(size_) + "x" + std::to_string(size_));
     }
   }
-  index_.emplace(key, keys_.size());
-  keys_.push_back(key);
+  index_.emplace(key, index_.size());
   for (const auto& v : views) bytes_.insert(bytes_.end(), v.data.begin(), v.data.end());
 }
 
 ViewImageSet renderViewImages(const ViewImageOptions& o) {
   if (o.size < 8 || o.size > 1024) throw InvalidArgument("rendered views: size must be in [8, 1024], got " + std::to_string(o.size));
-  const std::string connDir = joinPath(o.dataset, "connectivity");
-  std::vector<std::string> scans = o.scans;
-  if (scans.empty()) {
-    const std::string list = joinPath(connDir, "scans.txt");
-    if (!fs::is_regular_file(list)) throw IoError("rendered views: " + list + " not found (is '" + o.dataset + "' a dataset folder?)");
-    scans = navgraph::readScanList(list);
-  }
-  struct Scan {
-    std::string id, mesh;
-    std::shared_ptr<const navgraph::NavGraph> graph;
-  };
-  std::vector<Scan> list;
+  const std::vector<DatasetScan> list =
+      loadDatasetScans(o.dataset, datasetScanNames(o.dataset, o.scans, "rendered views"), "rendered views");
   size_t total = 0;
-  for (const auto& s : scans) {
-    const std::string conn = joinPath(connDir, s + "_connectivity.json");
-    if (!fs::is_regular_file(conn)) throw IoError("rendered views: " + conn + ": connectivity of scan '" + s + "' not found");
-    Scan sc{s, joinPath(joinPath(joinPath(o.dataset, "scans"), s), s + ".glb"), navgraph::NavGraph::loadFile(conn, s)};
-    if (!fs::is_regular_file(sc.mesh)) throw IoError("rendered views: " + sc.mesh + ": mesh of scan '" + s + "' not found");
-    total += size_t(sc.graph->size());
-    list.push_back(std::move(sc));
-  }
+  for (const auto& sc : list) total += size_t(sc.graph->size());
   renderer::RenderSettings rs;
   rs.width = rs.height = o.size;
   rs.vfov = o.vfovDeg * 3.14159265358979323846 / 180.0;

@@ -546,8 +546,6 @@ TEST_F(Cli, AgentTrainEvalExperimentAndReport) {
   EXPECT_NE(expectOneErrorLine(r).find("checkpoint"), std::string::npos);
 }
 
-}  // namespace
-
 TEST_F(Cli, AgentEndToEndOptionErrorsAreNamed) {
   const std::string vocab = (dir_ / "vocab.txt").string();
   ASSERT_EQ(run({"vocab", "--tasks", tasks_.string(), "--min-count", "1", "--out", vocab}).code, 0);
@@ -568,3 +566,5 @@ TEST_F(Cli, AgentEndToEndOptionErrorsAreNamed) {
   line = with({"--fine-tune-cnn"});
   EXPECT_NE(line.find("fine_tune_cnn"), std::string::npos) << line;
 }
+
+}  // namespace

@@ -57,6 +57,7 @@ class PixelInput {
   std::vector<std::vector<const uint8_t*>> table_;
   NetModule cnn_;
   features::Preprocess pre_;
+  torch::Tensor mean_, std_;  ///< pre_'s, [1, 3, 1, 1]
 };
 
 }  // namespace justask::agent

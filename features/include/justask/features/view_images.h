@@ -28,12 +28,10 @@ struct ViewImageOptions {
 class ViewImageSet {
  public:
   int size() const { return size_; }
-  std::size_t viewpoints() const { return keys_.size(); }
+  std::size_t viewpoints() const { return index_.size(); }
   std::size_t bytesPerViewpoint() const { return std::size_t(36) * std::size_t(size_) * std::size_t(size_) * 3; }
   /// The 36 views of `scan` / `viewpoint`, or nullptr when the set has none.
   const uint8_t* find(const std::string& scan, const std::string& viewpoint) const;
-  /// The same, throwing NotFound naming "<scan>_<viewpoint>".
-  const uint8_t* get(const std::string& scan, const std::string& viewpoint) const;
   /// Appends a viewpoint's 36 views (bytesPerViewpoint() bytes); InvalidArgument for a key
   /// already there or a wrong size.
   void add(const std::string& scan, const std::string& viewpoint, const std::vector<renderer::ImageRGB>& views);
@@ -41,13 +39,13 @@ class ViewImageSet {
 
  private:
   int size_ = 0;
-  std::vector<std::string> keys_;
   std::unordered_map<std::string, std::size_t> index_;
   std::vector<uint8_t> bytes_;
 };
 
 /// Renders every viewpoint of the chosen scans (progress bar on stderr). Throws IoError for a
-/// missing dataset, connectivity or mesh file (naming it), InvalidArgument for a bad size.
+/// missing scans.txt, connectivity or mesh file (naming it), InvalidArgument for a bad size, no
+/// scans or a scan listed twice.
 ViewImageSet renderViewImages(const ViewImageOptions& options);
 
 }  // namespace justask::features
