@@ -31,6 +31,11 @@ void ProgressBar::update(size_t done) {
   }
 }
 
+void ProgressBar::resumeAt(size_t done) {
+  resumed_ = done;
+  update(done);
+}
+
 void ProgressBar::finish() {
   if (finished_) return;
   finished_ = true;
@@ -44,7 +49,7 @@ void ProgressBar::draw(bool final) {
   const int fill = int(frac * width + 0.5);
   std::string bar(size_t(fill), '#');
   bar += std::string(size_t(width - fill), '.');
-  const double rate = t > 0 ? double(done_) / t : 0.0;
+  const double rate = t > 0 ? double(done_ - std::min(resumed_, done_)) / t : 0.0;
   const double eta = rate > 0 ? double(total_ - std::min(done_, total_)) / rate : 0.0;
   std::fprintf(stderr, "%s%s [%s] %zu/%zu  %.1f/s  %s %.0fs%s", tty_ ? "\r" : "", label_.c_str(),
                bar.c_str(), done_, total_, rate, final ? "took" : "ETA", final ? t : eta,

@@ -438,7 +438,7 @@ PrecomputeResult precomputeFeatures(const PrecomputeOptions& opt) {
   }
 
   ProgressBar bar("features " + std::to_string(res.viewpoints) + " viewpoints", res.viewpoints, opt.progress);
-  bar.update(done.size());
+  bar.resumeAt(done.size());
   if (remaining > 0) {
     renderer::BackendRequest req;
     req.backend = opt.backend;

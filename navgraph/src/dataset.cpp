@@ -128,7 +128,7 @@ DatasetSummary generateDataset(const DatasetOptions& o) {
     std::atomic<size_t> next{0}, done{size_t(total) - todo.size()};
     std::mutex m;
     std::exception_ptr error;
-    bar.update(done);
+    bar.resumeAt(done);
     auto worker = [&] {
       for (size_t k; (k = next.fetch_add(1)) < todo.size();) {
         {

@@ -221,6 +221,18 @@ TEST(FileUtilProgress, MoreDoneThanTotalIsClamped) {
   EXPECT_NE(err.find("[##############################]"), std::string::npos) << err;
 }
 
+TEST(FileUtilProgress, ResumedItemsAreCountedButNotInTheRate) {
+  ::testing::internal::CaptureStderr();
+  {
+    justask::ProgressBar bar("resumed", 1000000000);
+    bar.resumeAt(999999990);  // finished by an earlier run, an instant before this one
+    bar.finish();
+  }
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("999999990/1000000000"), std::string::npos) << err;
+  EXPECT_NE(err.find("  0.0/s"), std::string::npos) << err;  // not a billion items a second
+}
+
 TEST(FileUtilBench, PrintContainsFigureNamesAndSettings) {
   justask::BenchReport r("unit");
   r.setting("graphs", "/data/connectivity");

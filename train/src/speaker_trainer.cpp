@@ -178,7 +178,7 @@ SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& oIn, const AgentWorl
   if (!csv) throw IoError("cannot append to " + csvPath);
   Stopwatch clock;
   ProgressBar bar("train speaker", size_t(o.iterations), progress);
-  bar.update(size_t(startIter));
+  bar.resumeAt(size_t(startIter));
   std::vector<size_t> perm;
   int64_t permEpoch = -1;
   int it = startIter;

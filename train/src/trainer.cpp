@@ -287,7 +287,7 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
   TrainSummary summary;
   Stopwatch clock;
   ProgressBar bar("train " + policyName(config.policy), size_t(config.iterations), progress);
-  bar.update(size_t(startIter));
+  bar.resumeAt(size_t(startIter));
   std::vector<size_t> perm;
   int64_t permEpoch = -1;
   model->train();

@@ -16,6 +16,9 @@ class ProgressBar {
   ~ProgressBar();
   /// Sets the number of finished items.
   void update(size_t done);
+  /// Sets the items a resumed job finished in an earlier run: shown in the count, left out
+  /// of the rate and the ETA.
+  void resumeAt(size_t done);
   /// Draws the final state and ends the line.
   void finish();
 
@@ -24,6 +27,7 @@ class ProgressBar {
   std::string label_;
   size_t total_;
   size_t done_ = 0;
+  size_t resumed_ = 0;
   bool enabled_;
   bool tty_;
   bool finished_ = false;
