@@ -65,7 +65,7 @@ void addTrainOverrides(CLI::App* cmd, TrainOverrides& o) {
   cmd->add_option("--batch", o.batchSize, "Batch size");
   cmd->add_option("--eval-every", o.evalEvery, "Iterations between validations and checkpoints");
   cmd->add_option("--eval-episodes", o.evalEpisodes, "Validation episodes (0 = all)");
-  cmd->add_option("--threads", o.threads, "Torch threads (0 = all cores)");
+  cmd->add_option("--threads", o.threads, "Torch and OpenBLAS threads (0 = their own defaults)");
   cmd->add_option("--hidden", o.hidden, "Decoder hidden size (EnvDrop: 512)");
   cmd->add_option("--ask-reward", o.askReward, "ASA: the cost r_ask of one question");
   cmd->add_option("--max-minutes", o.maxMinutes, "Stop after this wall time (checkpointed)");

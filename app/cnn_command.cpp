@@ -26,7 +26,7 @@ void addCnnCommand(CLI::App& app) {
   tr->add_option("--lr", o->lr, "Adam learning rate (cosine decay)")->capture_default_str();
   tr->add_option("--crop", o->trainCrop, "Random training crops of this side (0 = whole views)")->capture_default_str();
   tr->add_option("--seed", o->seed, "Seed (views, initialisation, order)")->capture_default_str();
-  tr->add_option("--threads", o->threads, "Torch threads (0 = default)")->capture_default_str();
+  tr->add_option("--threads", o->threads, "Torch and OpenBLAS threads (0 = their own defaults)")->capture_default_str();
   tr->add_option("--max-viewpoints", o->maxViewpointsPerScan, "Viewpoints per scan at most (0 = all)")
       ->capture_default_str();
   tr->callback([o] {

@@ -220,7 +220,7 @@ void addExperimentCommand(CLI::App& app) {
     c->add_option("--iterations", *iterations, "Fine-tuning iterations per run")->capture_default_str();
     c->add_option("--lr", *lr, "Fine-tuning learning rate")->capture_default_str();
     c->add_option("--max-minutes", *minutes, "Wall-time limit per fine-tuning run (0 = none)")->capture_default_str();
-    c->add_option("--threads", *threads, "Torch threads (0 = all cores)")->capture_default_str();
+    c->add_option("--threads", *threads, "Torch and OpenBLAS threads (0 = their own defaults)")->capture_default_str();
     c->add_option("--explore-noise", *noise, "Oracle answer noise C while exploring T_a")->capture_default_str();
     c->add_flag("--quiet", *quiet, "No progress bars");
     c->callback([=] {

@@ -34,7 +34,7 @@ void addSpeakerCommand(CLI::App& app) {
     t->add_option("--word-embedding", o->model.wordEmbedding, "Word embedding size")->capture_default_str();
     t->add_option("--dropout", o->model.dropout, "Dropout")->capture_default_str();
     t->add_option("--eval-every", o->evalEvery, "Iterations between BLEU evaluations")->capture_default_str();
-    t->add_option("--threads", o->threads, "Torch threads (0 = all cores)")->capture_default_str();
+    t->add_option("--threads", o->threads, "Torch and OpenBLAS threads (0 = their own defaults)")->capture_default_str();
     t->add_option("--max-minutes", o->maxMinutes, "Stop after this wall time (0 = none)")->capture_default_str();
     t->add_option("--seed", o->seed, "Seed")->capture_default_str();
     t->add_flag("--quiet", *quiet, "No progress bar");

@@ -22,7 +22,7 @@ void addTrainBenchCommand(CLI::App& bench) {
   cmd->add_option("--batch", o->batch, "Batch size")->capture_default_str();
   cmd->add_option("--warmup", o->warmup, "Untimed iterations first")->capture_default_str();
   cmd->add_option("--iterations", o->iterations, "Timed iterations")->capture_default_str();
-  cmd->add_option("--threads", o->threads, "Torch threads")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "Torch and OpenBLAS threads")->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed")->capture_default_str();
   cmd->add_option("--json", *json, "Write the figures as JSON");
   cmd->add_option("--only", *only, "Run one feature size in this process (used by the benchmark itself)");

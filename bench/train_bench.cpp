@@ -103,7 +103,7 @@ BenchReport runTrainBench(const TrainBenchOptions& o) {
   BenchReport report("train");
   report.setting("tasks", o.tasks);
   report.setting("batch", std::to_string(o.batch));
-  report.setting("threads", std::to_string(o.threads));
+  report.setting("threads", std::to_string(o.threads) + " (torch and OpenBLAS)");
   report.setting("scans", std::to_string(o.scans));
   report.setting("iterations timed", std::to_string(o.iterations) + " (after " + std::to_string(o.warmup) + " warm-up)");
   report.setting("BLAS kernels", blasDescription() + " (justask doctor; JUSTASK_BLAS=keep keeps OPENBLAS_CORETYPE)");

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <random>
 
+#include "justask/core/blas_kernels.h"
 #include "justask/core/error.h"
 
 namespace justask::agent {
@@ -183,7 +184,10 @@ struct TorchNet::Impl {
 
 TorchNet::TorchNet(const NetSpec& spec, int threads) : impl_(std::make_unique<Impl>()) {
   spec.validate();
-  if (threads > 0) at::set_num_threads(threads);
+  if (threads > 0) {
+    at::set_num_threads(threads);
+    setBlasThreads(threads);
+  }
   impl_->spec = spec;
   for (auto& n : impl_->spec.nodes) {
     at::Tensor w, b;

@@ -17,6 +17,18 @@ std::string blasCoreName() {
   return name != nullptr ? std::string(name) : std::string();
 }
 
+int blasThreads() {
+  using GetThreads = int (*)();
+  auto fn = reinterpret_cast<GetThreads>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+  return fn != nullptr ? fn() : 0;
+}
+
+void setBlasThreads(int n) {
+  using SetThreads = void (*)(int);
+  auto fn = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+  if (fn != nullptr && n >= 1) fn(n);
+}
+
 std::string blasDescription() {
   const std::string core = blasCoreName();
   return core.empty() ? "not OpenBLAS" : "OpenBLAS " + core;

@@ -22,6 +22,18 @@ TEST(BlasKernels, NamesTheRunningOpenBlasKernels) {
   EXPECT_FALSE(justask::blasCoreUsesAvx512("Haswell"));
 }
 
+TEST(BlasKernels, SetsOpenBlasThreads) {
+  const int before = justask::blasThreads();
+  ASSERT_GE(before, 1);
+  justask::setBlasThreads(1);
+  EXPECT_EQ(justask::blasThreads(), 1);
+  justask::setBlasThreads(2);
+  EXPECT_EQ(justask::blasThreads(), 2);
+  justask::setBlasThreads(0);  // not a thread count: ignored
+  EXPECT_EQ(justask::blasThreads(), 2);
+  justask::setBlasThreads(before);
+}
+
 TEST(BlasKernels, PrefersAvx512KernelsOnlyWhereTheCpuHasThemAndTheyAreNotRunning) {
   EnvGuard guard("JUSTASK_BLAS");
   unsetenv("JUSTASK_BLAS");

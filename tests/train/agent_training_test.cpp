@@ -10,6 +10,7 @@
 
 #include "justask/agent/model_io.h"
 #include "justask/agent/nav_env.h"
+#include "justask/core/blas_kernels.h"
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
 #include "justask/navgraph/camera.h"
@@ -107,8 +108,10 @@ TEST(AgentTraining, ImitationOverfitsAHandfulOfEpisodes) {
   TrainConfig c = f.overfitConfig();
   c.evalEvery = 50;
   const std::string out = freshDir("agent_overfit");
+  justask::setBlasThreads(2);  // OpenBLAS's own pool, as with OPENBLAS_NUM_THREADS unset on 2 cores
   const auto s = trainAgent(c, f.data(), out, false, "", false);
   EXPECT_EQ(s.iterations, 150);
+  EXPECT_EQ(justask::blasThreads(), 1) << "a one-thread training runs OpenBLAS on one thread too";
   const auto r = f.eval(out + "/last.pt");
   EXPECT_EQ(r.summary.episodes, f.episodes.size());
   EXPECT_DOUBLE_EQ(r.summary.successRate, 1.0);
@@ -159,8 +162,11 @@ TEST(AgentTraining, ModelConfusionAsksMoreAsEpsilonGrows) {
     o.epsilon = eps;
     const auto r = f.eval(out + "/last.pt", o);
     qs.push_back(r.summary.questions);
-    EXPECT_GE(r.summary.questions, last) << "epsilon " << eps;
-    last = r.summary.questions;
+    // "Asks more" is the share of actions that are questions (the paper's ask percentage).
+    // Questions per episode need not grow: following more answers also shortens the episodes
+    // (here 6.4 questions in 11.9 moves at epsilon 0.5, 6.2 in 8.8 at 0.9, one OpenBLAS thread).
+    EXPECT_GE(r.summary.askPercentage, last) << "epsilon " << eps;
+    last = r.summary.askPercentage;
     // Every question is an ask event recorded at a trajectory entry where the agent stood.
     for (const auto& t : r.trajectories) {
       for (const auto& a : t.asks) EXPECT_EQ(t.path[size_t(a.step)].viewpoint, a.viewpoint);
@@ -280,7 +286,9 @@ TEST(AgentTraining, AskAgentWithALargeAskCostAsksLess) {
     c.policy = Policy::ASA;
     c.askReward = rAsk;
     c.askImitation = false;  // the cost's effect through the A2C returns alone
-    c.iterations = 60;
+    // 120 iterations: at 60 the cheap agent of seed 1 had not yet learnt to ask once the GEMMs ran
+    // on one OpenBLAS thread (another summation order); at 120 seeds 1-3 ask 2.6 to 4.7 times.
+    c.iterations = 120;
     c.mlWeight = 0.2;
     const std::string out = freshDir(name);
     trainAgent(c, f.data(), out, false, "", false);

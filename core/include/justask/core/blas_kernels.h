@@ -17,6 +17,14 @@ namespace justask {
 /// BLAS is not OpenBLAS.
 std::string blasCoreName();
 
+/// The threads of OpenBLAS's own pool (openblas_get_num_threads); 0 when the BLAS is not OpenBLAS.
+int blasThreads();
+
+/// Sets OpenBLAS's pool to n threads (n >= 1; no-op without OpenBLAS). torch::set_num_threads
+/// does not reach it, so a "one thread" run would otherwise still spread its GEMMs over every
+/// core (OPENBLAS_NUM_THREADS unset); every place that sets torch's threads calls this too.
+void setBlasThreads(int n);
+
 /// "OpenBLAS <kernel set>", or "not OpenBLAS".
 std::string blasDescription();
 

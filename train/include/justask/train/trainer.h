@@ -38,7 +38,7 @@ struct TrainConfig {
   int evalEvery = 500;           ///< iterations between validations (and checkpoints)
   int evalEpisodes = 0;          ///< validation episodes (0 = all)
   uint64_t seed = 1;
-  int threads = 0;               ///< torch threads (0 = all cores)
+  int threads = 0;               ///< torch and OpenBLAS threads (0 = their own defaults)
   double maxMinutes = 0;         ///< stop (with a checkpoint) after this wall time; 0 = no limit
 
   nlohmann::json toJson() const;
