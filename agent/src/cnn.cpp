@@ -9,7 +9,7 @@
 #include <cmath>
 #include <random>
 
-#include "justask/core/blas_kernels.h"
+#include "justask/agent/compute_threads.h"
 #include "justask/core/error.h"
 
 namespace justask::agent {
@@ -184,10 +184,7 @@ struct TorchNet::Impl {
 
 TorchNet::TorchNet(const NetSpec& spec, int threads) : impl_(std::make_unique<Impl>()) {
   spec.validate();
-  if (threads > 0) {
-    at::set_num_threads(threads);
-    setBlasThreads(threads);
-  }
+  setComputeThreads(threads);
   impl_->spec = spec;
   for (auto& n : impl_->spec.nodes) {
     at::Tensor w, b;

@@ -13,8 +13,8 @@
 #include <nlohmann/json.hpp>
 
 #include "justask/agent/cnn_module.h"
+#include "justask/agent/compute_threads.h"
 #include "justask/agent/onnx_export.h"
-#include "justask/core/blas_kernels.h"
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
 #include "justask/core/progress.h"
@@ -196,10 +196,7 @@ CnnTrainResult trainDefaultCnn(const CnnTrainOptions& o) {
   if (o.size < 32) throw InvalidArgument("cnn train: --size must be at least 32");
   if (o.trainCrop < 0 || o.trainCrop > o.size)
     throw InvalidArgument("cnn train: --crop must be in [0, size], got " + std::to_string(o.trainCrop));
-  if (o.threads > 0) {
-    torch::set_num_threads(o.threads);
-    setBlasThreads(o.threads);
-  }
+  agent::setComputeThreads(o.threads);
   torch::manual_seed(o.seed);
 
   const std::vector<std::string> trainScans = features::datasetSplitScans(o.dataset, "train");

@@ -7,8 +7,8 @@
 #include <random>
 
 #include "justask/agent/angle_features.h"
+#include "justask/agent/compute_threads.h"
 #include "justask/agent/model_io.h"
-#include "justask/core/blas_kernels.h"
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
 #include "justask/core/json_util.h"
@@ -151,10 +151,7 @@ SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& oIn, const AgentWorl
     }
   }
   torch::manual_seed(o.seed);
-  if (o.threads > 0) {
-    torch::set_num_threads(o.threads);
-    setBlasThreads(o.threads);
-  }
+  agent::setComputeThreads(o.threads);
   agent::SpeakerConfig mc = o.model;
   mc.vocabSize = vocab.size();
   mc.featureSize = world.features.dim();

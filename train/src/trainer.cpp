@@ -16,8 +16,8 @@
 #include <malloc.h>
 #endif
 
+#include "justask/agent/compute_threads.h"
 #include "justask/agent/model_io.h"
-#include "justask/core/blas_kernels.h"
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
 #include "justask/core/json_util.h"
@@ -173,10 +173,7 @@ IterationResult trainIteration(agent::EnvDropModel& model, torch::optim::Optimiz
 }
 
 void setUpTrainingProcess(const TrainConfig& config) {
-  if (config.threads > 0) {
-    torch::set_num_threads(config.threads);
-    setBlasThreads(config.threads);
-  }
+  agent::setComputeThreads(config.threads);
 #if defined(__GLIBC__)
   // Serve the large tensors from the heap (32 MiB is glibc's cap) and never trim it, so
   // memory freed after a backward pass is reused by the next iteration instead of being

@@ -22,7 +22,7 @@ int blasThreads();
 
 /// Sets OpenBLAS's pool to n threads (n >= 1; no-op without OpenBLAS). torch::set_num_threads
 /// does not reach it, so a "one thread" run would otherwise still spread its GEMMs over every
-/// core (OPENBLAS_NUM_THREADS unset); every place that sets torch's threads calls this too.
+/// core (OPENBLAS_NUM_THREADS unset); agent::setComputeThreads sets both.
 void setBlasThreads(int n);
 
 /// "OpenBLAS <kernel set>", or "not OpenBLAS".
