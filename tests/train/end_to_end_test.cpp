@@ -7,6 +7,9 @@
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <string>
+
+#include <unistd.h>
 
 #include "justask/agent/model_io.h"
 #include "justask/agent/onnx_export.h"
@@ -35,7 +38,8 @@ struct PixelFixture {
   std::vector<agent::EnvEpisode> episodes;
 
   PixelFixture() {
-    dir = freshDir("end_to_end");
+    // One folder per process: ctest runs the tests of this file in parallel processes.
+    dir = freshDir("end_to_end_" + std::to_string(::getpid()));
     dataset = dir + "/dataset";
     navgraph::DatasetOptions o;
     o.out = dataset;
