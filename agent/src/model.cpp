@@ -1,6 +1,7 @@
 #include "justask/agent/model.h"
 
 #include "justask/agent/deferred_linear.h"
+#include "justask/agent/fixed_context_attention.h"
 #include "justask/core/error.h"
 
 #include <algorithm>
@@ -64,9 +65,14 @@ SoftDotAttentionImpl::SoftDotAttentionImpl(int queryDim, int contextDim) {
 
 std::pair<torch::Tensor, torch::Tensor> SoftDotAttentionImpl::attend(const torch::Tensor& h,
                                                                      const torch::Tensor& context,
-                                                                     const torch::Tensor& mask) {
-  auto target = deferredLinear(h, linearIn->weight).unsqueeze(2);  // [B, C, 1]
-  auto logits = torch::bmm(context, target).squeeze(2);  // [B, N]
+                                                                     const torch::Tensor& mask,
+                                                                     const std::shared_ptr<ContextGradient>& collect,
+                                                                     const torch::Tensor& rows) {
+  auto target = deferredLinear(h, linearIn->weight);  // [B, C]
+  // The view and candidate features take no gradient (unless the CNN is fine-tuned): one fused
+  // pass per batch row instead of four torch::bmm's (fixed_context_attention.h).
+  if (!context.requires_grad()) return attendFixedContext(target, context, mask, collect, rows);
+  auto logits = torch::bmm(context, target.unsqueeze(2)).squeeze(2);  // [B, N]
   if (mask.defined()) logits = logits.masked_fill(mask, -std::numeric_limits<float>::infinity());
   auto weights = torch::softmax(logits, 1);
   auto weighted = torch::bmm(weights.unsqueeze(1), context).squeeze(1);  // [B, C]
@@ -75,8 +81,10 @@ std::pair<torch::Tensor, torch::Tensor> SoftDotAttentionImpl::attend(const torch
 
 std::pair<torch::Tensor, torch::Tensor> SoftDotAttentionImpl::tilde(const torch::Tensor& h,
                                                                     const torch::Tensor& context,
-                                                                    const torch::Tensor& mask) {
-  auto [weighted, logits] = attend(h, context, mask);
+                                                                    const torch::Tensor& mask,
+                                                                    const std::shared_ptr<ContextGradient>& collect,
+                                                                    const torch::Tensor& rows) {
+  auto [weighted, logits] = attend(h, context, mask, collect, rows);
   return {torch::tanh(deferredLinear(torch::cat({weighted, h}, 1), linearOut->weight)), logits};
 }
 
@@ -117,6 +125,34 @@ EncodedInstructions EnvDropModelImpl::encode(const torch::Tensor& tokens, const 
   e.context = drop(ctx);
   e.mask = torch::arange(maxLen).unsqueeze(0) >= lengths.unsqueeze(1);
   return e;
+}
+
+EncoderBackward::EncoderBackward(const EncodedInstructions& encoded) : encoder_(encoded), decoder_(encoded) {
+  if (!torch::GradMode::is_enabled() || !encoded.context.requires_grad()) return;
+  split_ = true;
+  decoder_.context = encoded.context.detach();
+  decoder_.h = encoded.h.detach().requires_grad_();
+  decoder_.c = encoded.c.detach().requires_grad_();
+  decoder_.contextGradient = ContextGradient::create();
+  decoder_.contextRows = torch::arange(encoded.context.size(0), torch::kInt64);
+}
+
+void EncoderBackward::run() {
+  if (!split_) return;
+  std::vector<torch::Tensor> outputs, grads;
+  const auto& ctx = encoder_.context;
+  auto gc = decoder_.contextGradient->take(ctx.size(0), ctx.size(1), ctx.size(2));
+  if (gc.defined()) {
+    outputs.push_back(ctx);
+    grads.push_back(gc);
+  }
+  for (const auto& [enc, dec] : {std::pair{encoder_.h, decoder_.h}, {encoder_.c, decoder_.c}}) {
+    if (dec.grad().defined() && enc.requires_grad()) {
+      outputs.push_back(enc);
+      grads.push_back(dec.grad());
+    }
+  }
+  if (!outputs.empty()) torch::autograd::backward(outputs, grads);
 }
 
 namespace {
@@ -184,7 +220,8 @@ std::pair<DecoderState, torch::Tensor> EnvDropModelImpl::step(const torch::Tenso
   DecoderState next;
   next.c = torch::sigmoid(g[1]) * state.c + torch::sigmoid(g[0]) * torch::tanh(g[2]);
   next.h = torch::sigmoid(g[3]) * torch::tanh(next.c);
-  auto [hTilde, w] = instructionAttention->tilde(drop(next.h), enc.context, enc.mask);
+  auto [hTilde, w] =
+      instructionAttention->tilde(drop(next.h), enc.context, enc.mask, enc.contextGradient, enc.contextRows);
   next.hTilde = hTilde;
   candidates = dropImage(featureDrop, candidates, config_.angleSize);
   auto [u, logits] = candidateAttention->attend(drop(hTilde), candidates, candidateMask);

@@ -211,6 +211,7 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
       state.c = state.c.index_select(0, idx);
       enc.context = enc.context.index_select(0, idx);
       enc.mask = enc.mask.index_select(0, idx);
+      if (enc.contextRows.defined()) enc.contextRows = enc.contextRows.index_select(0, idx);
       rows = active;
     }
     const int R = int(rows.size());

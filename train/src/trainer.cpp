@@ -155,7 +155,9 @@ IterationResult trainIteration(agent::EnvDropModel& model, torch::optim::Optimiz
   optim.zero_grad();
   IterationResult r;
   torch::Tensor loss = torch::zeros({});
-  const auto enc = encodeBatch(model, batch);
+  // The encoder's backward pass runs once after the decoder's (agent::EncoderBackward).
+  agent::EncoderBackward encoderBackward(encodeBatch(model, batch));
+  const auto& enc = encoderBackward.decoderInput();
   if (config.mlWeight > 0) {
     r.teacher = rollout(model, world, batch, enc, teacherOpt, rng);
     loss = loss + r.teacher.loss * config.mlWeight;
@@ -166,6 +168,7 @@ IterationResult trainIteration(agent::EnvDropModel& model, torch::optim::Optimiz
     if (r.sample.askLoss.defined()) loss = loss + r.sample.askLoss * config.mlWeight;
   }
   loss.backward();
+  encoderBackward.run();
   torch::nn::utils::clip_grad_norm_(model->parameters(), config.gradClip);
   if (config.fineTuneCnn && world.pixels) torch::nn::utils::clip_grad_norm_(world.pixels->cnn()->parameters(), config.gradClip);
   optim.step();

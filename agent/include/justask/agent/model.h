@@ -6,7 +6,10 @@
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
+#include <memory>
 #include <string>
+
+#include "justask/agent/fixed_context_attention.h"
 
 namespace justask::agent {
 
@@ -34,11 +37,17 @@ struct SoftDotAttentionImpl : torch::nn::Module {
   SoftDotAttentionImpl(int queryDim, int contextDim);
   /// Attention weights-applied context [B, C] and the logits [B, N] (masked positions -inf
   /// when `mask` (true = ignore) is given).
+  /// A context that needs no gradient goes through attendFixedContext (with `collect` and
+  /// `rows`, its gradient is collected there).
   std::pair<torch::Tensor, torch::Tensor> attend(const torch::Tensor& h, const torch::Tensor& context,
-                                                 const torch::Tensor& mask = {});
+                                                 const torch::Tensor& mask = {},
+                                                 const std::shared_ptr<ContextGradient>& collect = nullptr,
+                                                 const torch::Tensor& rows = {});
   /// tanh(W [attended; h]) and the weights.
   std::pair<torch::Tensor, torch::Tensor> tilde(const torch::Tensor& h, const torch::Tensor& context,
-                                                const torch::Tensor& mask = {});
+                                                const torch::Tensor& mask = {},
+                                                const std::shared_ptr<ContextGradient>& collect = nullptr,
+                                                const torch::Tensor& rows = {});
   torch::nn::Linear linearIn{nullptr}, linearOut{nullptr};
 };
 TORCH_MODULE(SoftDotAttention);
@@ -48,6 +57,29 @@ struct EncodedInstructions {
   torch::Tensor context;  ///< [B, L, hidden]
   torch::Tensor mask;     ///< [B, L] bool, true at padding
   torch::Tensor h, c;     ///< decoder initial state [B, hidden]
+  /// Set by EncoderBackward: `context` is detached and the decoder's attention collects its
+  /// gradient here; contextRows [B] (int64) are the encoder batch rows that the rows of a
+  /// compacted `context` come from (compaction selects them along with the context).
+  std::shared_ptr<ContextGradient> contextGradient;
+  torch::Tensor contextRows;
+};
+
+/// The encoder's backward pass, run once after the decoder's. The decoder gets the encoding
+/// detached (context, and h and c as leaves that take a gradient); after the decoder's
+/// backward pass, run() sends the gradients that the decoder left on them, the context's
+/// formed by ContextGradient, through the encoder. The same gradients as one backward pass
+/// through both (up to the order of float sums), without a dense context gradient per step.
+/// Outside grad mode, or for an encoding that needs no gradient, the decoder gets it as it is
+/// and run() does nothing.
+class EncoderBackward {
+ public:
+  explicit EncoderBackward(const EncodedInstructions& encoded);
+  const EncodedInstructions& decoderInput() const { return decoder_; }
+  void run();
+
+ private:
+  EncodedInstructions encoder_, decoder_;
+  bool split_ = false;
 };
 
 /// The decoder state carried between steps.

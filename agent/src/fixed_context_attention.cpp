@@ -1,0 +1,274 @@
+#include "justask/agent/fixed_context_attention.h"
+
+#include "justask/core/error.h"
+
+#include <ATen/Parallel.h>
+
+#include <cmath>
+#include <unordered_map>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace justask::agent {
+
+namespace {
+std::mutex registryMutex;
+std::unordered_map<int64_t, std::weak_ptr<ContextGradient>> registry;  // guarded by registryMutex
+int64_t nextId = 1;                                                     // guarded by registryMutex
+}  // namespace
+
+std::shared_ptr<ContextGradient> ContextGradient::create() {
+  std::lock_guard<std::mutex> lock(registryMutex);
+  std::shared_ptr<ContextGradient> c(new ContextGradient(nextId++));
+  registry[c->id_] = c;
+  return c;
+}
+
+ContextGradient::~ContextGradient() {
+  std::lock_guard<std::mutex> lock(registryMutex);
+  registry.erase(id_);
+}
+
+std::shared_ptr<ContextGradient> ContextGradient::find(int64_t id) {
+  std::lock_guard<std::mutex> lock(registryMutex);
+  const auto it = registry.find(id);
+  return it == registry.end() ? nullptr : it->second.lock();
+}
+
+void ContextGradient::record(torch::Tensor rows, torch::Tensor weights, torch::Tensor gradAttended,
+                             torch::Tensor gradLogits, torch::Tensor target) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  parts_.push_back({std::move(rows), std::move(weights), std::move(gradAttended), std::move(gradLogits),
+                    std::move(target)});
+}
+
+torch::Tensor ContextGradient::take(int64_t B, int64_t L, int64_t C) {
+  std::vector<Part> parts;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    parts.swap(parts_);
+  }
+  if (parts.empty()) return {};
+  torch::NoGradGuard noGrad;
+  // Stack every step's rows: left [S, L] against right [S, C], the weights with the attended
+  // vector's gradient and the logits' gradients with the target; then per batch row b,
+  // grad[b] = left_b^T right_b over the stacked rows that belong to b.
+  std::vector<torch::Tensor> left, right, rows;
+  for (const auto& p : parts) {
+    if (p.gradAttended.defined()) {
+      left.push_back(p.weights);
+      right.push_back(p.gradAttended);
+      rows.push_back(p.rows);
+    }
+    left.push_back(p.gradLogits);
+    right.push_back(p.target);
+    rows.push_back(p.rows);
+  }
+  const auto l = torch::cat(left, 0), r = torch::cat(right, 0);
+  const auto allRows = torch::cat(rows, 0).contiguous();
+  if (l.size(1) != L || r.size(1) != C) {
+    throw InvalidArgument("ContextGradient: recorded parts do not match the context's shape");
+  }
+  std::vector<std::vector<int64_t>> byRow(static_cast<size_t>(B));
+  const int64_t* rp = allRows.data_ptr<int64_t>();
+  for (int64_t i = 0; i < allRows.numel(); ++i) {
+    if (rp[i] < 0 || rp[i] >= B) throw InvalidArgument("ContextGradient: a recorded row is outside the batch");
+    byRow[size_t(rp[i])].push_back(i);
+  }
+  auto grad = torch::zeros({B, L, C});
+  for (int64_t b = 0; b < B; ++b) {
+    if (byRow[size_t(b)].empty()) continue;
+    const auto idx = torch::tensor(byRow[size_t(b)], torch::kInt64);
+    grad[b].addmm_(l.index_select(0, idx).t(), r.index_select(0, idx));
+  }
+  return grad;
+}
+
+namespace {
+
+using torch::autograd::AutogradContext;
+using torch::autograd::variable_list;
+
+// Eight partial sums, so that the compiler vectorises the loop without reassociating floats.
+float dot(const float* a, const float* b, int64_t n) {
+  float s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  int64_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    for (int j = 0; j < 8; ++j) s[j] += a[i + j] * b[i + j];
+  }
+  float t = ((s[0] + s[4]) + (s[1] + s[5])) + ((s[2] + s[6]) + (s[3] + s[7]));
+  for (; i < n; ++i) t += a[i] * b[i];
+  return t;
+}
+
+void axpy(float a, const float* x, float* y, int64_t n) {
+  for (int64_t i = 0; i < n; ++i) y[i] += a * x[i];
+}
+
+struct Shape {
+  int64_t B, N, C;
+};
+
+// One batch row: logits, softmax weights and the attended vector.
+void forwardRow(const float* context, const float* target, const bool* mask, const Shape& s, float* logits,
+                float* weights, float* attended) {
+  float top = -std::numeric_limits<float>::infinity();
+  for (int64_t n = 0; n < s.N; ++n) {
+    const float l = mask != nullptr && mask[n] ? -std::numeric_limits<float>::infinity()
+                                               : dot(context + n * s.C, target, s.C);
+    logits[n] = l;
+    if (l > top) top = l;
+  }
+  // As torch's softmax: a row masked everywhere gives NaN weights.
+  float sum = 0;
+  for (int64_t n = 0; n < s.N; ++n) {
+    weights[n] = std::exp(logits[n] - top);
+    sum += weights[n];
+  }
+  for (int64_t n = 0; n < s.N; ++n) weights[n] /= sum;
+  std::fill(attended, attended + s.C, 0.0f);
+  for (int64_t n = 0; n < s.N; ++n) {
+    if (weights[n] != 0.0f) axpy(weights[n], context + n * s.C, attended, s.C);
+  }
+}
+
+// One batch row of the backward pass: the target's gradient from those of attended and logits
+// (either may be absent).
+void backwardRow(const float* context, const float* weights, const bool* mask, const float* gradAttended,
+                 const float* gradLogits, const Shape& s, float* g, float* gradTarget) {
+  for (int64_t n = 0; n < s.N; ++n) g[n] = 0;
+  if (gradAttended != nullptr) {
+    // d logits_n = w_n (d w_n - sum_m w_m d w_m), d w_n = context_n . d attended.
+    float mean = 0;
+    for (int64_t n = 0; n < s.N; ++n) {
+      if (weights[n] != 0.0f) {
+        g[n] = dot(context + n * s.C, gradAttended, s.C);
+        mean += weights[n] * g[n];
+      }
+    }
+    for (int64_t n = 0; n < s.N; ++n) g[n] = weights[n] * (g[n] - mean);
+  }
+  if (gradLogits != nullptr) {
+    for (int64_t n = 0; n < s.N; ++n) {
+      if (mask == nullptr || !mask[n]) g[n] += gradLogits[n];
+    }
+  }
+  std::fill(gradTarget, gradTarget + s.C, 0.0f);
+  for (int64_t n = 0; n < s.N; ++n) {
+    if (g[n] != 0.0f) axpy(g[n], context + n * s.C, gradTarget, s.C);
+  }
+}
+
+Shape shapeOf(const torch::Tensor& context) { return {context.size(0), context.size(1), context.size(2)}; }
+
+// The mask travels as a bool tensor; an empty one means "no mask" (an autograd function takes
+// no undefined tensor input).
+const bool* maskRow(const torch::Tensor& mask, int64_t b, int64_t N) {
+  return mask.numel() == 0 ? nullptr : mask.data_ptr<bool>() + b * N;
+}
+
+struct FixedContextAttention : torch::autograd::Function<FixedContextAttention> {
+  static variable_list forward(AutogradContext* ctx, const torch::Tensor& target, const torch::Tensor& context,
+                               const torch::Tensor& mask, int64_t collectId, const torch::Tensor& rows) {
+    const Shape s = shapeOf(context);
+    const auto q = target.contiguous();
+    auto logits = torch::empty({s.B, s.N});
+    auto weights = torch::empty({s.B, s.N});
+    auto attended = torch::empty({s.B, s.C});
+    const float* cp = context.data_ptr<float>();
+    const float* qp = q.data_ptr<float>();
+    float* lp = logits.data_ptr<float>();
+    float* wp = weights.data_ptr<float>();
+    float* ap = attended.data_ptr<float>();
+    at::parallel_for(0, s.B, 1, [&](int64_t b0, int64_t b1) {
+      for (int64_t b = b0; b < b1; ++b) {
+        forwardRow(cp + b * s.N * s.C, qp + b * s.C, maskRow(mask, b, s.N), s, lp + b * s.N, wp + b * s.N,
+                   ap + b * s.C);
+      }
+    });
+    ctx->set_materialize_grads(false);
+    ctx->saved_data["collect"] = collectId;
+    ctx->save_for_backward({context, weights, mask, collectId != 0 ? q : torch::Tensor(), rows});
+    return {attended, logits};
+  }
+
+  static variable_list backward(AutogradContext* ctx, variable_list grads) {
+    const auto saved = ctx->get_saved_variables();
+    const auto& context = saved[0];
+    const auto& weights = saved[1];
+    const auto& mask = saved[2];
+    const int64_t collectId = ctx->saved_data["collect"].toInt();
+    const Shape s = shapeOf(context);
+    const auto ga = grads[0].defined() ? grads[0].contiguous() : torch::Tensor();
+    const auto gl = grads[1].defined() ? grads[1].contiguous() : torch::Tensor();
+    const variable_list none = {torch::Tensor(), torch::Tensor(), torch::Tensor(), torch::Tensor(), torch::Tensor()};
+    if (!ga.defined() && !gl.defined()) return none;
+    std::shared_ptr<ContextGradient> collect;
+    if (collectId != 0) {
+      collect = ContextGradient::find(collectId);
+      if (!collect) throw Error("attendFixedContext: the context's gradient collector is gone before the backward pass");
+    }
+    auto gradTarget = torch::empty({s.B, s.C});
+    auto gradLogits = torch::empty({s.B, s.N});  // the logits' whole gradient, for the collector
+    const float* cp = context.data_ptr<float>();
+    const float* wp = weights.data_ptr<float>();
+    const float* gap = ga.defined() ? ga.data_ptr<float>() : nullptr;
+    const float* glp = gl.defined() ? gl.data_ptr<float>() : nullptr;
+    float* gp = gradTarget.data_ptr<float>();
+    float* gl2 = gradLogits.data_ptr<float>();
+    at::parallel_for(0, s.B, 1, [&](int64_t b0, int64_t b1) {
+      for (int64_t b = b0; b < b1; ++b) {
+        backwardRow(cp + b * s.N * s.C, wp + b * s.N, maskRow(mask, b, s.N), gap ? gap + b * s.C : nullptr,
+                    glp ? glp + b * s.N : nullptr, s, gl2 + b * s.N, gp + b * s.C);
+      }
+    });
+    if (collect) collect->record(saved[4], weights, ga, gradLogits, saved[3]);
+    variable_list out = none;
+    out[0] = gradTarget;
+    return out;
+  }
+};
+
+std::string shapeString(const torch::Tensor& t) {
+  std::string out = "[";
+  for (int64_t d = 0; d < t.dim(); ++d) out += (d ? ", " : "") + std::to_string(t.size(d));
+  return out + "]";
+}
+
+}  // namespace
+
+std::pair<torch::Tensor, torch::Tensor> attendFixedContext(const torch::Tensor& target, const torch::Tensor& context,
+                                                           const torch::Tensor& mask,
+                                                           const std::shared_ptr<ContextGradient>& collect,
+                                                           const torch::Tensor& rows) {
+  if (target.dim() != 2 || context.dim() != 3 || context.size(0) != target.size(0) ||
+      context.size(2) != target.size(1)) {
+    throw InvalidArgument("attendFixedContext: expected target [B, C] and context [B, N, C], got " +
+                          shapeString(target) + " and " + shapeString(context));
+  }
+  if (target.scalar_type() != torch::kFloat || context.scalar_type() != torch::kFloat) {
+    throw InvalidArgument("attendFixedContext: expected float tensors");
+  }
+  if (context.requires_grad()) throw InvalidArgument("attendFixedContext: the context must not need a gradient");
+  if (mask.defined() && (mask.scalar_type() != torch::kBool || mask.dim() != 2 || mask.size(0) != context.size(0) ||
+                         mask.size(1) != context.size(1))) {
+    throw InvalidArgument("attendFixedContext: expected a bool mask [B, N], got " + shapeString(mask));
+  }
+  if (collect && (!rows.defined() || rows.scalar_type() != torch::kInt64 || rows.dim() != 1 ||
+                  rows.size(0) != context.size(0))) {
+    throw InvalidArgument("attendFixedContext: a collector needs rows [B] (int64), got " +
+                          (rows.defined() ? shapeString(rows) : std::string("none")));
+  }
+  const auto m = mask.defined() ? mask.contiguous() : torch::empty({0}, torch::kBool);
+  const bool collecting = collect && torch::GradMode::is_enabled();
+  if (collecting && !target.requires_grad()) {
+    // No backward node would run, and the context's gradient would be lost without a word.
+    throw InvalidArgument("attendFixedContext: a collector needs a target that takes a gradient");
+  }
+  auto out = FixedContextAttention::apply(target, context.contiguous(), m, collecting ? collect->id() : int64_t(0),
+                                          collecting ? rows.contiguous() : torch::empty({0}, torch::kInt64));
+  return {out[0], out[1]};
+}
+
+}  // namespace justask::agent
