@@ -109,20 +109,145 @@ EnvDropModelImpl::EnvDropModelImpl(const ModelConfig& config) : config_(config) 
   featureDrop = register_module("feature_drop", torch::nn::Dropout(config.featureDropout));
 }
 
+namespace {
+// Dropout masks: torch's bernoulli_ draws one Mersenne-Twister number per element, which was a
+// quarter of a 2048-d training iteration. Here one 64-bit xorshift64* draw gives four 16-bit
+// uniforms; the stream is seeded from torch's generator, so runs stay reproducible (and
+// resumable).
+class DropoutMask {
+ public:
+  explicit DropoutMask(double p)
+      : threshold_(static_cast<int32_t>(std::lround(p * 65536.0))), scale_(float(1.0 / (1.0 - p))) {
+    state_ = uint64_t(torch::randint(std::numeric_limits<int64_t>::max(), {1}, torch::kInt64).item<int64_t>()) | 1u;
+  }
+  // Writes 0 (dropped) or 1 / (1 - p) (kept) to m[0, n), n a multiple of 4.
+  void fill(float* m, size_t n) {
+    for (size_t j = 0; j < n; j += 4) {
+      state_ ^= state_ >> 12;
+      state_ ^= state_ << 25;
+      state_ ^= state_ >> 27;
+      const uint64_t bits = state_ * 0x2545F4914F6CDD1DULL;
+      for (size_t i = 0; i < 4; ++i) {
+        const int32_t u = int32_t((bits >> (16 * i)) & 0xFFFFu);
+        // (u - threshold) is negative exactly when the element is dropped.
+        m[j + i] = scale_ * float(1 - int32_t(uint32_t(u - threshold_) >> 31));
+      }
+    }
+  }
+
+ private:
+  int32_t threshold_;
+  float scale_;
+  uint64_t state_;
+};
+
+// torch::nn::Dropout's values (x * mask / (1 - p) in training, x otherwise) with the mask above.
+torch::Tensor dropout(torch::nn::Dropout& d, const torch::Tensor& x) {
+  const double p = d->options.p();
+  if (!d->is_training() || p <= 0 || x.scalar_type() != torch::kFloat) return d(x);
+  auto mask = torch::empty({(x.numel() + 3) / 4 * 4});
+  DropoutMask(p).fill(mask.data_ptr<float>(), size_t(mask.numel()));
+  return x * mask.narrow(0, 0, x.numel()).view(x.sizes());
+}
+
+// Feature dropout on the image part only (the trailing angle part is kept). The view and
+// candidate features are inputs (no gradient), so the dropout is applied in place outside
+// autograd: nothing extra is kept for the backward pass.
+torch::Tensor dropImage(torch::nn::Dropout& d, torch::Tensor x, int angleSize) {
+  const int64_t image = x.size(-1) - angleSize;
+  const double p = d->options.p();
+  if (image <= 0 || !d->is_training() || p <= 0) return x;
+  if (x.requires_grad()) return torch::cat({dropout(d, x.narrow(-1, 0, image)), x.narrow(-1, image, angleSize)}, -1);
+  torch::NoGradGuard noGrad;
+  if (x.scalar_type() != torch::kFloat || !x.is_contiguous()) {
+    auto part = x.narrow(-1, 0, image);
+    part.mul_(torch::empty_like(part).bernoulli_(1.0 - p).div_(1.0 - p));
+    return x;
+  }
+  DropoutMask masks(p);
+  const int64_t width = x.size(-1);
+  const int64_t rows = x.numel() / width;
+  std::vector<float> keep(size_t((image + 3) / 4 * 4));  // one row's mask
+  float* data = x.data_ptr<float>();
+  for (int64_t r = 0; r < rows; ++r) {
+    masks.fill(keep.data(), keep.size());
+    float* row = data + r * width;
+    for (int64_t k = 0; k < image; ++k) row[k] *= keep[size_t(k)];
+  }
+  return x;
+}
+}  // namespace
+
+namespace {
+struct LstmDirection {
+  torch::Tensor outputs;  // packed [sum of lengths, H], the layout of the packed input
+  torch::Tensor h, c;     // [B, H] in the packed (length-sorted) order: the state after each
+                          // row's last (forward) or first (backward) token
+};
+
+// One direction of a one-layer LSTM (torch::nn::LSTM's weights and gates i, f, g, o) over a
+// packed sequence, as torch's own: at each time step only the rows that have a token there
+// (a prefix of the length-sorted batch) run. Unlike torch's, the inputs of all steps are one
+// GEMM split once, so the backward pass joins their gradients once instead of giving every
+// step a zero-filled gradient of the whole input and adding them up (quadratic in the length:
+// a sixth of a 2048-d training iteration).
+LstmDirection runLstmDirection(const torch::Tensor& input, const std::vector<int64_t>& batchSizes,
+                               const torch::Tensor& wih, const torch::Tensor& whh, const torch::Tensor& bih,
+                               const torch::Tensor& bhh, bool reverse) {
+  const int64_t T = int64_t(batchSizes.size()), H = whh.size(1);
+  const auto inputs = torch::linear(input, wih, bih).split_with_sizes(batchSizes, 0);
+  std::vector<torch::Tensor> outs(static_cast<size_t>(T)), endedH, endedC;
+  torch::Tensor h, c;  // the rows running now
+  for (int64_t s = 0; s < T; ++s) {
+    const int64_t t = reverse ? T - 1 - s : s;
+    const int64_t n = batchSizes[size_t(t)];
+    if (!h.defined()) {
+      h = torch::zeros({n, H});
+      c = torch::zeros({n, H});
+    } else if (n < h.size(0)) {  // forward: the rows from n on have ended
+      endedH.push_back(h.narrow(0, n, h.size(0) - n));
+      endedC.push_back(c.narrow(0, n, c.size(0) - n));
+      h = h.narrow(0, 0, n);
+      c = c.narrow(0, 0, n);
+    } else if (n > h.size(0)) {  // backward: rows start at their last token
+      h = torch::cat({h, torch::zeros({n - h.size(0), H})});
+      c = torch::cat({c, torch::zeros({n - c.size(0), H})});
+    }
+    const auto gates = (inputs[size_t(t)] + deferredLinear(h, whh, bhh)).chunk(4, 1);
+    c = torch::sigmoid(gates[1]) * c + torch::sigmoid(gates[0]) * torch::tanh(gates[2]);
+    h = torch::sigmoid(gates[3]) * torch::tanh(c);
+    outs[size_t(t)] = h;
+  }
+  // Final states in sorted order: the rows still running, then those that ended, latest first.
+  endedH.push_back(h);
+  endedC.push_back(c);
+  std::reverse(endedH.begin(), endedH.end());
+  std::reverse(endedC.begin(), endedC.end());
+  return {torch::cat(outs, 0), torch::cat(endedH, 0), torch::cat(endedC, 0)};
+}
+}  // namespace
+
 EncodedInstructions EnvDropModelImpl::encode(const torch::Tensor& tokens, const torch::Tensor& lengths) {
   const int64_t maxLen = lengths.max().item<int64_t>();
   auto t = tokens.narrow(1, 0, maxLen);
-  auto emb = drop(embedding(t));
-  auto packed = torch::nn::utils::rnn::pack_padded_sequence(emb, lengths, /*batch_first=*/true,
-                                                           /*enforce_sorted=*/false);
-  auto [out, hc] = encoderLstm->forward_with_packed_input(packed);
-  auto [ctx, _] = torch::nn::utils::rnn::pad_packed_sequence(out, /*batch_first=*/true, 0.0, maxLen);
-  auto hn = std::get<0>(hc);  // [2, B, H/2]
-  auto cn = std::get<1>(hc);
+  auto emb = dropout(drop, embedding(t));
+  namespace rnn = torch::nn::utils::rnn;
+  const auto packed = rnn::pack_padded_sequence(emb, lengths, /*batch_first=*/true, /*enforce_sorted=*/false);
+  const auto bsTensor = packed.batch_sizes().contiguous();
+  const std::vector<int64_t> bs(bsTensor.data_ptr<int64_t>(), bsTensor.data_ptr<int64_t>() + bsTensor.numel());
+  auto p = encoderLstm->named_parameters();
+  const auto fw = runLstmDirection(packed.data(), bs, p["weight_ih_l0"], p["weight_hh_l0"], p["bias_ih_l0"],
+                                   p["bias_hh_l0"], false);
+  const auto bw = runLstmDirection(packed.data(), bs, p["weight_ih_l0_reverse"], p["weight_hh_l0_reverse"],
+                                   p["bias_ih_l0_reverse"], p["bias_hh_l0_reverse"], true);
+  const rnn::PackedSequence out(torch::cat({fw.outputs, bw.outputs}, 1), packed.batch_sizes(),
+                                packed.sorted_indices(), packed.unsorted_indices());
+  auto [ctx, unused] = rnn::pad_packed_sequence(out, /*batch_first=*/true, 0.0, maxLen);
+  const auto unsort = packed.unsorted_indices();
   EncodedInstructions e;
-  e.h = torch::tanh(encoderToDecoder(torch::cat({hn[0], hn[1]}, 1)));
-  e.c = torch::cat({cn[0], cn[1]}, 1);
-  e.context = drop(ctx);
+  e.h = torch::tanh(encoderToDecoder(torch::cat({fw.h, bw.h}, 1).index_select(0, unsort)));
+  e.c = torch::cat({fw.c, bw.c}, 1).index_select(0, unsort);
+  e.context = dropout(drop, ctx);
   e.mask = torch::arange(maxLen).unsqueeze(0) >= lengths.unsqueeze(1);
   return e;
 }
@@ -155,61 +280,15 @@ void EncoderBackward::run() {
   if (!outputs.empty()) torch::autograd::backward(outputs, grads);
 }
 
-namespace {
-// Feature dropout on the image part only (the trailing angle part is kept). The view and
-// candidate features are inputs (no gradient), so the dropout is applied in place outside
-// autograd: nothing extra is kept for the backward pass.
-torch::Tensor dropImage(torch::nn::Dropout& d, torch::Tensor x, int angleSize) {
-  const int64_t image = x.size(-1) - angleSize;
-  const double p = d->options.p();
-  if (image <= 0 || !d->is_training() || p <= 0) return x;
-  if (x.requires_grad()) return torch::cat({d(x.narrow(-1, 0, image)), x.narrow(-1, image, angleSize)}, -1);
-  torch::NoGradGuard noGrad;
-  if (x.scalar_type() != torch::kFloat || !x.is_contiguous()) {
-    auto part = x.narrow(-1, 0, image);
-    part.mul_(torch::empty_like(part).bernoulli_(1.0 - p).div_(1.0 - p));
-    return x;
-  }
-  // torch's bernoulli_ draws one Mersenne-Twister number per element, which was a quarter of
-  // a 2048-d training iteration. Here one 64-bit xorshift draw gives four 16-bit uniforms;
-  // the stream is seeded from torch's generator, so runs stay reproducible (and resumable).
-  const auto threshold = static_cast<int32_t>(std::lround(p * 65536.0));
-  const float scale = float(1.0 / (1.0 - p));
-  // xorshift64* (nonzero state) seeded from torch's generator.
-  uint64_t state = uint64_t(torch::randint(std::numeric_limits<int64_t>::max(), {1}, torch::kInt64).item<int64_t>()) | 1u;
-  const int64_t width = x.size(-1);
-  const int64_t rows = x.numel() / width;
-  const size_t lanes = size_t((image + 3) / 4 * 4);
-  std::vector<float> keep(lanes);  // 0 or 1/(1-p) per element of a row
-  float* data = x.data_ptr<float>();
-  for (int64_t r = 0; r < rows; ++r) {
-    float* m = keep.data();
-    for (size_t j = 0; j < lanes; j += 4) {
-      state ^= state >> 12;
-      state ^= state << 25;
-      state ^= state >> 27;
-      const uint64_t bits = state * 0x2545F4914F6CDD1DULL;
-      for (size_t i = 0; i < 4; ++i) {
-        const int32_t u = int32_t((bits >> (16 * i)) & 0xFFFFu);
-        // (u - threshold) is negative exactly when the element is dropped.
-        m[j + i] = scale * float(1 - int32_t(uint32_t(u - threshold) >> 31));
-      }
-    }
-    float* row = data + r * width;
-    for (int64_t k = 0; k < image; ++k) row[k] *= m[k];
-  }
-  return x;
-}
-}  // namespace
 
 std::pair<DecoderState, torch::Tensor> EnvDropModelImpl::step(const torch::Tensor& action, torch::Tensor views,
                                                              torch::Tensor candidates,
                                                              const torch::Tensor& candidateMask,
                                                              const DecoderState& state,
                                                              const EncodedInstructions& enc) {
-  auto a = drop(actionEmbed->forward(action));
+  auto a = dropout(drop, actionEmbed->forward(action));
   views = dropImage(featureDrop, views, config_.angleSize);
-  auto prev = drop(state.hTilde);
+  auto prev = dropout(drop, state.hTilde);
   auto [attended, unused] = featureAttention->attend(prev, views);
   // torch's LSTMCell written out (the same values), its weights' gradients formed once per
   // backward pass (deferred_linear.h).
@@ -221,10 +300,10 @@ std::pair<DecoderState, torch::Tensor> EnvDropModelImpl::step(const torch::Tenso
   next.c = torch::sigmoid(g[1]) * state.c + torch::sigmoid(g[0]) * torch::tanh(g[2]);
   next.h = torch::sigmoid(g[3]) * torch::tanh(next.c);
   auto [hTilde, w] =
-      instructionAttention->tilde(drop(next.h), enc.context, enc.mask, enc.contextGradient, enc.contextRows);
+      instructionAttention->tilde(dropout(drop, next.h), enc.context, enc.mask, enc.contextGradient, enc.contextRows);
   next.hTilde = hTilde;
   candidates = dropImage(featureDrop, candidates, config_.angleSize);
-  auto [u, logits] = candidateAttention->attend(drop(hTilde), candidates, candidateMask);
+  auto [u, logits] = candidateAttention->attend(dropout(drop, hTilde), candidates, candidateMask);
   return {next, logits};
 }
 

@@ -85,6 +85,54 @@ TEST(EncoderBackward, SplitBackwardGivesThePlainGradients) {
   }
 }
 
+// The encoder's LSTM over the padded batch (model.cpp) against torch's over a packed sequence.
+std::map<std::string, torch::Tensor> encodeGradients(bool packed, EncodedInstructions* out) {
+  torch::manual_seed(11);
+  EnvDropModel model(tinyConfig());
+  model->train();
+  auto tokens = torch::randint(1, 20, {4, 7}, torch::kInt64);
+  auto lengths = torch::tensor({4, 6, 1, 5}, torch::kInt64);  // unsorted, the longest not first
+  EncodedInstructions e;
+  if (packed) {
+    const int64_t maxLen = 6;
+    auto emb = model->embedding(tokens.narrow(1, 0, maxLen));
+    auto seq = torch::nn::utils::rnn::pack_padded_sequence(emb, lengths, true, false);
+    auto [o, hc] = model->encoderLstm->forward_with_packed_input(seq);
+    auto [ctx, unused] = torch::nn::utils::rnn::pad_packed_sequence(o, true, 0.0, maxLen);
+    const auto hn = std::get<0>(hc), cn = std::get<1>(hc);
+    e.h = torch::tanh(model->encoderToDecoder(torch::cat({hn[0], hn[1]}, 1)));
+    e.c = torch::cat({cn[0], cn[1]}, 1);
+    e.context = ctx;
+  } else {
+    e = model->encode(tokens, lengths);
+  }
+  auto loss = (e.context * torch::randn(e.context.sizes())).sum() + (e.h * torch::randn(e.h.sizes())).sum() +
+              (e.c * torch::randn(e.c.sizes())).sum();
+  loss.backward();
+  *out = e;
+  std::map<std::string, torch::Tensor> g;
+  for (const auto& p : model->named_parameters()) {
+    if (p.value().grad().defined()) g[p.key()] = p.value().grad().clone();
+  }
+  return g;
+}
+
+TEST(EncoderBackward, EncoderLstmEqualsTorchsOverAPackedSequence) {
+  EncodedInstructions want, got;
+  const auto gWant = encodeGradients(true, &want);
+  const auto gGot = encodeGradients(false, &got);
+  EXPECT_TRUE(torch::allclose(got.context, want.context, 1e-5, 1e-6));
+  EXPECT_TRUE(torch::allclose(got.h, want.h, 1e-5, 1e-6));
+  EXPECT_TRUE(torch::allclose(got.c, want.c, 1e-5, 1e-6));
+  EXPECT_EQ(got.context.index({2, torch::indexing::Slice(1)}).abs().sum().item<float>(), 0.0f) << "padding is zero";
+  ASSERT_EQ(gGot.size(), gWant.size());
+  for (const auto& [name, g] : gWant) {
+    ASSERT_TRUE(gGot.count(name)) << name;
+    EXPECT_TRUE(torch::allclose(gGot.at(name), g, 1e-4, 1e-6)) << name;
+  }
+  EXPECT_EQ(gGot.count("encoder_lstm.bias_hh_l0_reverse"), 1u);
+}
+
 TEST(EncoderBackward, TheCollectorMustOutliveTheBackwardPass) {
   auto target = torch::randn({2, 5}).requires_grad_();
   auto context = torch::randn({2, 3, 5});
