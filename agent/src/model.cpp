@@ -180,21 +180,21 @@ torch::Tensor dropImage(torch::nn::Dropout& d, torch::Tensor x, int angleSize) {
 
 namespace {
 struct LstmDirection {
-  torch::Tensor outputs;  // packed [sum of lengths, H], the layout of the packed input
-  torch::Tensor h, c;     // [B, H] in the packed (length-sorted) order: the state after each
-                          // row's last (forward) or first (backward) token
+  torch::Tensor outputs;  // [B, L, H], zeros after each row's length
+  torch::Tensor h, c;     // [B, H]: the state after each row's last (forward) or first
+                          // (backward) token
 };
 
 // One direction of a one-layer LSTM (torch::nn::LSTM's weights and gates i, f, g, o) over a
 // packed sequence, as torch's own: at each time step only the rows that have a token there
-// (a prefix of the length-sorted batch) run. Unlike torch's, the inputs of all steps are one
+// (a prefix of the length-sorted batch) run. Rows stay in the packed (length-sorted) order. Unlike torch's, the inputs of all steps are one
 // GEMM split once, so the backward pass joins their gradients once instead of giving every
 // step a zero-filled gradient of the whole input and adding them up (quadratic in the length:
 // a sixth of a 2048-d training iteration).
 LstmDirection runLstmDirection(const torch::Tensor& input, const std::vector<int64_t>& batchSizes,
                                const torch::Tensor& wih, const torch::Tensor& whh, const torch::Tensor& bih,
                                const torch::Tensor& bhh, bool reverse) {
-  const int64_t T = int64_t(batchSizes.size()), H = whh.size(1);
+  const int64_t T = int64_t(batchSizes.size()), H = whh.size(1), batch = batchSizes.front();
   const auto inputs = torch::linear(input, wih, bih).split_with_sizes(batchSizes, 0);
   std::vector<torch::Tensor> outs(static_cast<size_t>(T)), endedH, endedC;
   torch::Tensor h, c;  // the rows running now
@@ -216,14 +216,14 @@ LstmDirection runLstmDirection(const torch::Tensor& input, const std::vector<int
     const auto gates = (inputs[size_t(t)] + deferredLinear(h, whh, bhh)).chunk(4, 1);
     c = torch::sigmoid(gates[1]) * c + torch::sigmoid(gates[0]) * torch::tanh(gates[2]);
     h = torch::sigmoid(gates[3]) * torch::tanh(c);
-    outs[size_t(t)] = h;
+    outs[size_t(t)] = n < batch ? torch::constant_pad_nd(h, {0, 0, 0, batch - n}) : h;
   }
   // Final states in sorted order: the rows still running, then those that ended, latest first.
   endedH.push_back(h);
   endedC.push_back(c);
   std::reverse(endedH.begin(), endedH.end());
   std::reverse(endedC.begin(), endedC.end());
-  return {torch::cat(outs, 0), torch::cat(endedH, 0), torch::cat(endedC, 0)};
+  return {torch::stack(outs, 1), torch::cat(endedH, 0), torch::cat(endedC, 0)};
 }
 }  // namespace
 
@@ -240,10 +240,10 @@ EncodedInstructions EnvDropModelImpl::encode(const torch::Tensor& tokens, const 
                                    p["bias_hh_l0"], false);
   const auto bw = runLstmDirection(packed.data(), bs, p["weight_ih_l0_reverse"], p["weight_hh_l0_reverse"],
                                    p["bias_ih_l0_reverse"], p["bias_hh_l0_reverse"], true);
-  const rnn::PackedSequence out(torch::cat({fw.outputs, bw.outputs}, 1), packed.batch_sizes(),
-                                packed.sorted_indices(), packed.unsorted_indices());
-  auto [ctx, unused] = rnn::pad_packed_sequence(out, /*batch_first=*/true, 0.0, maxLen);
+  // Padded here, not by pad_packed_sequence: its per-step copies into slices of the output
+  // each clone the whole gradient in the backward pass.
   const auto unsort = packed.unsorted_indices();
+  const auto ctx = torch::cat({fw.outputs, bw.outputs}, 2).index_select(0, unsort);
   EncodedInstructions e;
   e.h = torch::tanh(encoderToDecoder(torch::cat({fw.h, bw.h}, 1).index_select(0, unsort)));
   e.c = torch::cat({fw.c, bw.c}, 1).index_select(0, unsort);
