@@ -112,40 +112,56 @@ EnvDropModelImpl::EnvDropModelImpl(const ModelConfig& config) : config_(config) 
 namespace {
 // Dropout masks: torch's bernoulli_ draws one Mersenne-Twister number per element, which was a
 // quarter of a 2048-d training iteration. Here one 64-bit xorshift64* draw gives four 16-bit
-// uniforms; the stream is seeded from torch's generator, so runs stay reproducible (and
+// uniforms; the streams are seeded from torch's generator, so runs stay reproducible (and
 // resumable).
 class DropoutMask {
  public:
   explicit DropoutMask(double p)
       : threshold_(static_cast<int32_t>(std::lround(p * 65536.0))), scale_(float(1.0 / (1.0 - p))) {
-    state_ = uint64_t(torch::randint(std::numeric_limits<int64_t>::max(), {1}, torch::kInt64).item<int64_t>()) | 1u;
+    // Four xorshift64* streams (independent draws, so the CPU overlaps their multiplies),
+    // seeded by splitmix64 from one number of torch's generator.
+    uint64_t seed = uint64_t(torch::randint(std::numeric_limits<int64_t>::max(), {1}, torch::kInt64).item<int64_t>());
+    for (auto& st : state_) {
+      seed += 0x9E3779B97F4A7C15ULL;
+      uint64_t z = seed;
+      z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+      z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+      st = (z ^ (z >> 31)) | 1u;
+    }
   }
-  // Writes 0 (dropped) or 1 / (1 - p) (kept) to m[0, n), n a multiple of 4.
+  // Writes 0 (dropped) or 1 / (1 - p) (kept) to m[0, n), n a multiple of 16.
   void fill(float* m, size_t n) {
-    for (size_t j = 0; j < n; j += 4) {
-      state_ ^= state_ >> 12;
-      state_ ^= state_ << 25;
-      state_ ^= state_ >> 27;
-      const uint64_t bits = state_ * 0x2545F4914F6CDD1DULL;
-      for (size_t i = 0; i < 4; ++i) {
-        const int32_t u = int32_t((bits >> (16 * i)) & 0xFFFFu);
-        // (u - threshold) is negative exactly when the element is dropped.
-        m[j + i] = scale_ * float(1 - int32_t(uint32_t(u - threshold_) >> 31));
+    for (size_t j = 0; j < n; j += 16) {
+      uint64_t bits[4];
+      for (int k = 0; k < 4; ++k) {
+        uint64_t& st = state_[k];
+        st ^= st >> 12;
+        st ^= st << 25;
+        st ^= st >> 27;
+        bits[k] = st * 0x2545F4914F6CDD1DULL;
+      }
+      for (int k = 0; k < 4; ++k) {
+        for (int i = 0; i < 4; ++i) {
+          const int32_t u = int32_t((bits[k] >> (16 * i)) & 0xFFFFu);
+          // (u - threshold) is negative exactly when the element is dropped.
+          m[j + size_t(4 * k + i)] = scale_ * float(1 - int32_t(uint32_t(u - threshold_) >> 31));
+        }
       }
     }
   }
+  static size_t padded(int64_t n) { return size_t((n + 15) / 16 * 16); }
 
  private:
   int32_t threshold_;
   float scale_;
-  uint64_t state_;
+  uint64_t state_[4];
 };
 
 // torch::nn::Dropout's values (x * mask / (1 - p) in training, x otherwise) with the mask above.
 torch::Tensor dropout(torch::nn::Dropout& d, const torch::Tensor& x) {
   const double p = d->options.p();
   if (!d->is_training() || p <= 0 || x.scalar_type() != torch::kFloat) return d(x);
-  auto mask = torch::empty({(x.numel() + 3) / 4 * 4});
+  auto mask = torch::empty({int64_t(DropoutMask::padded(x.numel()))});
   DropoutMask(p).fill(mask.data_ptr<float>(), size_t(mask.numel()));
   return x * mask.narrow(0, 0, x.numel()).view(x.sizes());
 }
@@ -167,7 +183,7 @@ torch::Tensor dropImage(torch::nn::Dropout& d, torch::Tensor x, int angleSize) {
   DropoutMask masks(p);
   const int64_t width = x.size(-1);
   const int64_t rows = x.numel() / width;
-  std::vector<float> keep(size_t((image + 3) / 4 * 4));  // one row's mask
+  std::vector<float> keep(DropoutMask::padded(image));  // one row's mask
   float* data = x.data_ptr<float>();
   for (int64_t r = 0; r < rows; ++r) {
     masks.fill(keep.data(), keep.size());
