@@ -5,9 +5,9 @@
 #include <ATen/Parallel.h>
 
 #include <cmath>
-#include <unordered_map>
 #include <limits>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace justask::agent {

@@ -192,21 +192,19 @@ torch::Tensor dropImage(torch::nn::Dropout& d, torch::Tensor x, int angleSize) {
   }
   return x;
 }
-}  // namespace
 
-namespace {
 struct LstmDirection {
-  torch::Tensor outputs;  // [B, L, H], zeros after each row's length
+  torch::Tensor outputs;  // [B, L, H], zeros after each row's length (length-sorted rows)
   torch::Tensor h, c;     // [B, H]: the state after each row's last (forward) or first
-                          // (backward) token
+                          // (backward) token (length-sorted rows)
 };
 
 // One direction of a one-layer LSTM (torch::nn::LSTM's weights and gates i, f, g, o) over a
 // packed sequence, as torch's own: at each time step only the rows that have a token there
-// (a prefix of the length-sorted batch) run. Rows stay in the packed (length-sorted) order. Unlike torch's, the inputs of all steps are one
-// GEMM split once, so the backward pass joins their gradients once instead of giving every
-// step a zero-filled gradient of the whole input and adding them up (quadratic in the length:
-// a sixth of a 2048-d training iteration).
+// (a prefix of the length-sorted batch) run, and rows stay in that order. Unlike torch's, the
+// inputs of all steps are one GEMM split once, so the backward pass joins their gradients once
+// instead of giving every step a zero-filled gradient of the whole input and adding them up
+// (quadratic in the length: a sixth of a 2048-d training iteration).
 LstmDirection runLstmDirection(const torch::Tensor& input, const std::vector<int64_t>& batchSizes,
                                const torch::Tensor& wih, const torch::Tensor& whh, const torch::Tensor& bih,
                                const torch::Tensor& bhh, bool reverse) {

@@ -28,7 +28,25 @@ ModelConfig tinyConfig() {
   return c;
 }
 
-std::map<std::string, torch::Tensor> gradients(bool split) {
+using Gradients = std::map<std::string, torch::Tensor>;
+
+Gradients parameterGradients(EnvDropModel& model) {
+  Gradients out;
+  for (const auto& p : model->named_parameters()) {
+    if (p.value().grad().defined()) out[p.key()] = p.value().grad().clone();
+  }
+  return out;
+}
+
+void expectSameGradients(const Gradients& got, const Gradients& want) {
+  ASSERT_EQ(got.size(), want.size());
+  for (const auto& [name, g] : want) {
+    ASSERT_TRUE(got.count(name)) << name;
+    EXPECT_TRUE(torch::allclose(got.at(name), g, 1e-4, 1e-6)) << name << "\n" << got.at(name) - g;
+  }
+}
+
+Gradients gradients(bool split) {
   torch::manual_seed(7);
   EnvDropModel model(tinyConfig());
   model->train();
@@ -63,21 +81,13 @@ std::map<std::string, torch::Tensor> gradients(bool split) {
   }
   loss.backward();
   encoderBackward.run();
-  std::map<std::string, torch::Tensor> out;
-  for (const auto& p : model->named_parameters()) {
-    if (p.value().grad().defined()) out[p.key()] = p.value().grad().clone();
-  }
-  return out;
+  return parameterGradients(model);
 }
 
 TEST(EncoderBackward, SplitBackwardGivesThePlainGradients) {
   const auto want = gradients(false);
   const auto got = gradients(true);
-  ASSERT_EQ(got.size(), want.size());
-  for (const auto& [name, g] : want) {
-    ASSERT_TRUE(got.count(name)) << name;
-    EXPECT_TRUE(torch::allclose(got.at(name), g, 1e-4, 1e-6)) << name << "\n" << got.at(name) - g;
-  }
+  expectSameGradients(got, want);
   // The encoder's weights get their gradient through the context as well as the initial state.
   for (const std::string name : {"embedding.weight", "encoder_lstm.weight_ih_l0", "encoder_lstm.weight_hh_l0_reverse"}) {
     ASSERT_TRUE(got.count(name)) << name;
@@ -85,8 +95,8 @@ TEST(EncoderBackward, SplitBackwardGivesThePlainGradients) {
   }
 }
 
-// The encoder's LSTM over the padded batch (model.cpp) against torch's over a packed sequence.
-std::map<std::string, torch::Tensor> encodeGradients(bool packed, EncodedInstructions* out) {
+// The encoder's LSTM written out over the packed sequence (model.cpp) against torch's.
+Gradients encodeGradients(bool packed, EncodedInstructions* out) {
   torch::manual_seed(11);
   EnvDropModel model(tinyConfig());
   model->train();
@@ -110,11 +120,7 @@ std::map<std::string, torch::Tensor> encodeGradients(bool packed, EncodedInstruc
               (e.c * torch::randn(e.c.sizes())).sum();
   loss.backward();
   *out = e;
-  std::map<std::string, torch::Tensor> g;
-  for (const auto& p : model->named_parameters()) {
-    if (p.value().grad().defined()) g[p.key()] = p.value().grad().clone();
-  }
-  return g;
+  return parameterGradients(model);
 }
 
 TEST(EncoderBackward, EncoderLstmEqualsTorchsOverAPackedSequence) {
@@ -125,11 +131,7 @@ TEST(EncoderBackward, EncoderLstmEqualsTorchsOverAPackedSequence) {
   EXPECT_TRUE(torch::allclose(got.h, want.h, 1e-5, 1e-6));
   EXPECT_TRUE(torch::allclose(got.c, want.c, 1e-5, 1e-6));
   EXPECT_EQ(got.context.index({2, torch::indexing::Slice(1)}).abs().sum().item<float>(), 0.0f) << "padding is zero";
-  ASSERT_EQ(gGot.size(), gWant.size());
-  for (const auto& [name, g] : gWant) {
-    ASSERT_TRUE(gGot.count(name)) << name;
-    EXPECT_TRUE(torch::allclose(gGot.at(name), g, 1e-4, 1e-6)) << name;
-  }
+  expectSameGradients(gGot, gWant);
   EXPECT_EQ(gGot.count("encoder_lstm.bias_hh_l0_reverse"), 1u);
 }
 
