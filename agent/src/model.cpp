@@ -79,6 +79,11 @@ std::pair<torch::Tensor, torch::Tensor> SoftDotAttentionImpl::attend(const torch
   return {weighted, logits};
 }
 
+std::pair<torch::Tensor, torch::Tensor> SoftDotAttentionImpl::attendGathered(
+    const torch::Tensor& h, const c10::intrusive_ptr<GatheredContext>& context, const torch::Tensor& mask) {
+  return attendGatheredContext(deferredLinear(h, linearIn->weight), context, mask);
+}
+
 std::pair<torch::Tensor, torch::Tensor> SoftDotAttentionImpl::tilde(const torch::Tensor& h,
                                                                     const torch::Tensor& context,
                                                                     const torch::Tensor& mask,
@@ -133,13 +138,7 @@ class DropoutMask {
   void fill(float* m, size_t n) {
     for (size_t j = 0; j < n; j += 16) {
       uint64_t bits[4];
-      for (int k = 0; k < 4; ++k) {
-        uint64_t& st = state_[k];
-        st ^= st >> 12;
-        st ^= st << 25;
-        st ^= st >> 27;
-        bits[k] = st * 0x2545F4914F6CDD1DULL;
-      }
+      for (int k = 0; k < 4; ++k) bits[k] = next(k);
       for (int k = 0; k < 4; ++k) {
         for (int i = 0; i < 4; ++i) {
           const int32_t u = int32_t((bits[k] >> (16 * i)) & 0xFFFFu);
@@ -149,9 +148,29 @@ class DropoutMask {
       }
     }
   }
+  // The same draws as fill(), as 0x00 (dropped) or 0xFF (kept) bytes.
+  void fillKeep(uint8_t* m, size_t n) {
+    for (size_t j = 0; j < n; j += 16) {
+      for (int k = 0; k < 4; ++k) {
+        const uint64_t bits = next(k);
+        for (int i = 0; i < 4; ++i) {
+          const int32_t u = int32_t((bits >> (16 * i)) & 0xFFFFu);
+          m[j + size_t(4 * k + i)] = uint8_t(0xFF * (1 - int32_t(uint32_t(u - threshold_) >> 31)));
+        }
+      }
+    }
+  }
+  float scale() const { return scale_; }
   static size_t padded(int64_t n) { return size_t((n + 15) / 16 * 16); }
 
  private:
+  uint64_t next(int k) {
+    uint64_t& st = state_[k];
+    st ^= st >> 12;
+    st ^= st << 25;
+    st ^= st >> 27;
+    return st * 0x2545F4914F6CDD1DULL;
+  }
   int32_t threshold_;
   float scale_;
   uint64_t state_[4];
@@ -304,6 +323,54 @@ std::pair<DecoderState, torch::Tensor> EnvDropModelImpl::step(const torch::Tenso
   views = dropImage(featureDrop, views, config_.angleSize);
   auto prev = dropout(drop, state.hTilde);
   auto [attended, unused] = featureAttention->attend(prev, views);
+  const DecoderState next = decode(a, attended, state, enc);
+  candidates = dropImage(featureDrop, candidates, config_.angleSize);
+  auto [u, logits] = candidateAttention->attend(dropout(drop, next.hTilde), candidates, candidateMask);
+  return {next, logits};
+}
+
+c10::intrusive_ptr<GatheredContext> EnvDropModelImpl::withFeatureDropout(const GatheredContext& c, int64_t B,
+                                                                         int64_t N, const char* what) {
+  const int64_t D = config_.featureSize, A = config_.angleSize;
+  if (c.B != B || (N >= 0 && c.N != N) || c.D != D || c.A != A) {
+    throw InvalidArgument(std::string("EnvDropModel::step: expected ") + what + " [" + std::to_string(B) + ", " +
+                          (N >= 0 ? std::to_string(N) : std::string("K")) + "] of " + std::to_string(D) + " + " +
+                          std::to_string(A) + " features, got [" + std::to_string(c.B) + ", " + std::to_string(c.N) +
+                          "] of " + std::to_string(c.D) + " + " + std::to_string(c.A));
+  }
+  auto out = c10::make_intrusive<GatheredContext>(c);
+  out->keep = torch::Tensor();
+  out->scale = 1.0f;
+  const double p = featureDrop->options.p();
+  if (D > 0 && featureDrop->is_training() && p > 0) {
+    // dropImage's draws over the same features as a tensor [B, N, D + A] (the same mask when D
+    // is a multiple of 16).
+    DropoutMask masks(p);
+    out->keep = torch::empty({int64_t(DropoutMask::padded(B * c.N * D))}, torch::kUInt8);
+    masks.fillKeep(out->keep.data_ptr<uint8_t>(), size_t(out->keep.numel()));
+    out->scale = masks.scale();
+  }
+  return out;
+}
+
+std::pair<DecoderState, torch::Tensor> EnvDropModelImpl::step(const torch::Tensor& action, const GatheredContext& views,
+                                                             const GatheredContext& candidates,
+                                                             const torch::Tensor& candidateMask,
+                                                             const DecoderState& state,
+                                                             const EncodedInstructions& enc) {
+  const int64_t B = action.size(0);
+  auto a = dropout(drop, actionEmbed->forward(action));
+  const auto v = withFeatureDropout(views, B, 36, "views");
+  auto prev = dropout(drop, state.hTilde);
+  auto [attended, unused] = featureAttention->attendGathered(prev, v);
+  const DecoderState next = decode(a, attended, state, enc);
+  const auto c = withFeatureDropout(candidates, B, -1, "candidates");
+  auto [u, logits] = candidateAttention->attendGathered(dropout(drop, next.hTilde), c, candidateMask);
+  return {next, logits};
+}
+
+DecoderState EnvDropModelImpl::decode(const torch::Tensor& a, const torch::Tensor& attended, const DecoderState& state,
+                                      const EncodedInstructions& enc) {
   // torch's LSTMCell written out (the same values), its weights' gradients formed once per
   // backward pass (deferred_linear.h).
   auto& lstm = *decoderLstm;
@@ -316,9 +383,7 @@ std::pair<DecoderState, torch::Tensor> EnvDropModelImpl::step(const torch::Tenso
   auto [hTilde, w] =
       instructionAttention->tilde(dropout(drop, next.h), enc.context, enc.mask, enc.contextGradient, enc.contextRows);
   next.hTilde = hTilde;
-  candidates = dropImage(featureDrop, candidates, config_.angleSize);
-  auto [u, logits] = candidateAttention->attend(dropout(drop, hTilde), candidates, candidateMask);
-  return {next, logits};
+  return next;
 }
 
 torch::Tensor EnvDropModelImpl::value(const DecoderState& state) { return critic->forward(state.h).squeeze(1); }

@@ -229,29 +229,63 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
       if (canAsk) askIndex[size_t(r)] = n + 1;
       K = std::max(K, n + 1 + (canAsk ? 1 : 0));
     }
-    auto views = torch::empty({R, 36, F});
-    auto candFeat = torch::zeros({R, K, F});
+    // The view and candidate features where they lie (feature store, angle tables), read in
+    // place by the model; as tensors only end to end, where the CNN's features are added.
+    const bool dense = world.pixels != nullptr;
+    torch::Tensor views, candFeat, candAngles;
+    agent::GatheredContext viewsAt, candsAt;
+    if (dense) {
+      views = torch::empty({R, 36, F});
+      candFeat = torch::zeros({R, K, F});
+    } else {
+      for (auto [c, n] : {std::pair{&viewsAt, 36}, {&candsAt, K}}) {
+        c->B = R;
+        c->N = n;
+        c->D = D;
+        c->A = A;
+        c->images.assign(size_t(R) * size_t(n), nullptr);
+        c->angles.assign(size_t(R) * size_t(n), nullptr);
+      }
+      candAngles = torch::empty({R * K, A});
+      candsAt.owners = {candAngles, torch::ones({std::max(D, A)})};  // the ask's features: ones
+    }
     auto candMask = torch::ones({R, K}, torch::kBool);
     auto action = torch::empty({R, A});
-    float* vptr = views.data_ptr<float>();
-    float* cptr = candFeat.data_ptr<float>();
     bool* mptr = candMask.data_ptr<bool>();
     float* aptr = action.data_ptr<float>();
     for (int r = 0; r < R; ++r) {
       const auto& s = st[size_t(rows[size_t(r)])];
       const EnvEpisode& e = *batch[size_t(rows[size_t(r)])];
-      fillViewFeatures(world, e.scan, s.vp, s.headingIndex, vptr + int64_t(r) * 36 * F);
       const auto& cl = *cands[size_t(r)];
-      float* crow = cptr + int64_t(r) * K * F;
-      for (size_t k = 0; k < cl.size(); ++k) {
-        fillCandidateFeature(world, e.scan, s.vp, cl[k], crow + int64_t(k) * F);
-        mptr[int64_t(r) * K + int64_t(k)] = false;
+      const int ask = askIndex[size_t(r)];
+      if (dense) {
+        fillViewFeatures(world, e.scan, s.vp, s.headingIndex, views.data_ptr<float>() + int64_t(r) * 36 * F);
+        float* crow = candFeat.data_ptr<float>() + int64_t(r) * K * F;
+        for (size_t k = 0; k < cl.size(); ++k) fillCandidateFeature(world, e.scan, s.vp, cl[k], crow + int64_t(k) * F);
+        if (ask >= 0) std::fill(crow + int64_t(ask) * F, crow + int64_t(ask + 1) * F, 1.0f);
+      } else {
+        const float* img = D > 0 ? world.features.get(e.scan, s.vp) : nullptr;
+        const float* angles = agent::viewAngleFeatures(s.headingIndex).data();
+        for (int v = 0; v < 36; ++v) {
+          if (img) viewsAt.images[size_t(r * 36 + v)] = img + int64_t(v) * D;
+          viewsAt.angles[size_t(r * 36 + v)] = angles + v * A;
+        }
+        for (size_t k = 0; k < cl.size(); ++k) {
+          const size_t i = size_t(r) * size_t(K) + k;
+          if (img) candsAt.images[i] = img + int64_t(cl[k].viewIndex) * D;
+          float* angle = candAngles.data_ptr<float>() + int64_t(i) * A;
+          agent::angleFeature(cl[k].heading, cl[k].elevation, angle);
+          candsAt.angles[i] = angle;
+        }
+        if (ask >= 0) {
+          const float* ones = candsAt.owners[1].data_ptr<float>();
+          candsAt.images[size_t(r * K + ask)] = D > 0 ? ones : nullptr;
+          candsAt.angles[size_t(r * K + ask)] = ones;
+        }
       }
+      for (size_t k = 0; k < cl.size(); ++k) mptr[int64_t(r) * K + int64_t(k)] = false;
       mptr[int64_t(r) * K + int64_t(cl.size())] = false;  // STOP: zeros
-      if (askIndex[size_t(r)] >= 0) {  // ask: ones
-        std::fill(crow + int64_t(askIndex[size_t(r)]) * F, crow + int64_t(askIndex[size_t(r)] + 1) * F, 1.0f);
-        mptr[int64_t(r) * K + askIndex[size_t(r)]] = false;
-      }
+      if (ask >= 0) mptr[int64_t(r) * K + ask] = false;  // ask: ones
       agent::angleFeature(s.headingIndex * navgraph::kHeadingIncrement,
                           (s.elevationIndex - 1) * navgraph::kElevationIncrement, aptr + int64_t(r) * A);
     }
@@ -277,7 +311,8 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
       candFeat = candFeat + torch::constant_pad_nd(img.gather(1, idx) * keepView, {0, A});
     }
 
-    auto [next, logits] = model->step(action, views, candFeat, candMask, state, enc);
+    auto [next, logits] = dense ? model->step(action, views, candFeat, candMask, state, enc)
+                                : model->step(action, viewsAt, candsAt, candMask, state, enc);
     state = next;
 
     // Teacher targets: the episode's own path (STOP at its end), which for R2R tasks is a

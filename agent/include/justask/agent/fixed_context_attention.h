@@ -66,4 +66,30 @@ std::pair<torch::Tensor, torch::Tensor> attendFixedContext(const torch::Tensor& 
                                                            const std::shared_ptr<ContextGradient>& collect = nullptr,
                                                            const torch::Tensor& rows = {});
 
+/// A context read where it lies instead of copied into one tensor: entry n of batch row b is
+/// [image (D floats), angle (A floats)] with image = images[b * N + n] and angle =
+/// angles[b * N + n] (null: zeros). With `keep` (dropout), image element k is multiplied by
+/// `scale` where keep[(b * N + n) * D + k] is 0xFF and by 0 where it is 0x00 (no other
+/// values). For the 36 views of a decoder step this saves copying [B, 36, D + A] floats out of
+/// the feature store, the feature dropout's pass over them, and keeping the copy for the
+/// backward pass (the byte mask is a quarter of its size).
+/// The pointers must stay valid until the backward pass (`owners` may hold what they point
+/// into).
+struct GatheredContext : torch::CustomClassHolder {
+  int64_t B = 0, N = 0, D = 0, A = 0;
+  std::vector<const float*> images, angles;  ///< [B * N] each
+  torch::Tensor keep;                        ///< [>= B * N * D] uint8 0x00 / 0xFF, or undefined: no dropout
+  float scale = 1.0f;
+  std::vector<torch::Tensor> owners;
+  /// The same context as one tensor [B, N, D + A] (dropout applied).
+  torch::Tensor dense() const;
+};
+
+/// attendFixedContext over a gathered context (no gradient reaches it): the same values and
+/// target gradient as attendFixedContext(target, context->dense(), mask). Throws
+/// InvalidArgument when the shapes disagree or a pointer table has the wrong size.
+std::pair<torch::Tensor, torch::Tensor> attendGatheredContext(const torch::Tensor& target,
+                                                              const c10::intrusive_ptr<GatheredContext>& context,
+                                                              const torch::Tensor& mask = {});
+
 }  // namespace justask::agent

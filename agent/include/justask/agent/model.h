@@ -43,6 +43,10 @@ struct SoftDotAttentionImpl : torch::nn::Module {
                                                  const torch::Tensor& mask = {},
                                                  const std::shared_ptr<ContextGradient>& collect = nullptr,
                                                  const torch::Tensor& rows = {});
+  /// The same over a context read where it lies (fixed_context_attention.h).
+  std::pair<torch::Tensor, torch::Tensor> attendGathered(const torch::Tensor& h,
+                                                         const c10::intrusive_ptr<GatheredContext>& context,
+                                                         const torch::Tensor& mask = {});
   /// tanh(W [attended; h]) and the weights.
   std::pair<torch::Tensor, torch::Tensor> tilde(const torch::Tensor& h, const torch::Tensor& context,
                                                 const torch::Tensor& mask = {},
@@ -100,10 +104,29 @@ struct EnvDropModelImpl : torch::nn::Module {
   std::pair<DecoderState, torch::Tensor> step(const torch::Tensor& action, torch::Tensor views,
                                               torch::Tensor candidates, const torch::Tensor& candidateMask,
                                               const DecoderState& state, const EncodedInstructions& enc);
+  /// The same step over view and candidate features that take no gradient, read where they lie
+  /// (fixed_context_attention.h; a feature store's rows and angle tables: no copy of them).
+  /// `views` has N = 36 entries a row, `candidates` K; D = featureSize, A = angleSize; their
+  /// `keep` is ignored: the model draws the feature dropout as byte masks. The same values,
+  /// gradients and random draws as step() with the same features as tensors (the same masks
+  /// when featureSize is a multiple of 16). Throws InvalidArgument on other shapes.
+  std::pair<DecoderState, torch::Tensor> step(const torch::Tensor& action, const GatheredContext& views,
+                                              const GatheredContext& candidates, const torch::Tensor& candidateMask,
+                                              const DecoderState& state, const EncodedInstructions& enc);
   /// The critic's value of a decoder state [B].
   torch::Tensor value(const DecoderState& state);
 
   const ModelConfig& config() const { return config_; }
+
+ private:
+  // The step between the view attention and the candidate attention: the new state.
+  DecoderState decode(const torch::Tensor& a, const torch::Tensor& attended, const DecoderState& state,
+                      const EncodedInstructions& enc);
+  // A copy of `c` with the feature dropout's mask (in training).
+  c10::intrusive_ptr<GatheredContext> withFeatureDropout(const GatheredContext& c, int64_t B, int64_t N,
+                                                         const char* what);
+
+ public:
 
   ModelConfig config_;
   torch::nn::Embedding embedding{nullptr};
