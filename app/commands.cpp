@@ -18,6 +18,13 @@ namespace justask::app {
 
 using namespace justask::navgraph;
 
+bool runsTorch(const std::string& name) {
+  for (const char* n : {"agent", "bench", "cnn", "demo", "doctor", "experiment", "features", "speaker"}) {
+    if (name == n) return true;
+  }
+  return false;
+}
+
 namespace {
 
 std::shared_ptr<const NavGraphSet> loadGraphs(const std::string& dir) {

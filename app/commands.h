@@ -3,7 +3,14 @@
 
 #include <CLI/CLI.hpp>
 
+#include <string>
+
 namespace justask::app {
+
+/// Whether the top-level subcommand `name` runs torch (agents, the CNN, their benchmarks, the
+/// demo) or reports on it (doctor): main() then lets torch's idle threads wait passively
+/// (core/blas_kernels.h).
+bool runsTorch(const std::string& name);
 
 void addSimCommand(CLI::App& app);
 void addEvalCommand(CLI::App& app);

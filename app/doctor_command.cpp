@@ -43,6 +43,9 @@ void runDoctor() {
   const char* forced = std::getenv("OPENBLAS_CORETYPE");
   std::printf("BLAS kernels: %s%s\n", blasDescription().c_str(),
               forced != nullptr ? (std::string(" (OPENBLAS_CORETYPE=") + forced + ")").c_str() : "");
+  const char* wait = std::getenv("OMP_WAIT_POLICY");
+  std::printf("torch threads wait: %s\n", wait != nullptr ? (std::string("OMP_WAIT_POLICY=") + wait).c_str()
+                                                           : "spinning (OMP_WAIT_POLICY unset)");
 }
 
 }  // namespace

@@ -11,7 +11,9 @@
 
 int main(int argc, char** argv) {
   try {
-    justask::selectBlasKernels(argv);  // may re-execute this program once (blas_kernels.h)
+    // May re-execute this program once (blas_kernels.h): with the AVX-512 BLAS kernels, and for
+    // the commands that run torch with its idle threads waiting passively.
+    justask::selectThreadingAndBlas(argv, argc > 1 && justask::app::runsTorch(argv[1]));
   } catch (const justask::Error& e) {
     std::cerr << "justask: error: " << e.what() << "\n";
     return 1;

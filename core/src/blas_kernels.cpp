@@ -60,29 +60,40 @@ std::string preferredBlasCore() {
   return "SkylakeX";
 }
 
-void selectBlasKernels(char** argv) {
+std::vector<std::pair<std::string, std::string>> preferredEnvironment(bool runsTorch) {
+  std::vector<std::pair<std::string, std::string>> env;
   const std::string core = preferredBlasCore();
-  if (core.empty()) return;
-  // The two variables as they were, to restore when the re-execution fails.
+  if (!core.empty()) {
+    env.emplace_back("OPENBLAS_CORETYPE", core);
+    env.emplace_back("JUSTASK_BLAS", "keep");
+  }
+  if (runsTorch && std::getenv("OMP_WAIT_POLICY") == nullptr) env.emplace_back("OMP_WAIT_POLICY", "PASSIVE");
+  return env;
+}
+
+void selectThreadingAndBlas(char** argv, bool runsTorch) {
+  const auto env = preferredEnvironment(runsTorch);
+  if (env.empty()) return;
+  // The variables as they were, to restore when the re-execution fails.
   struct Saved {
-    const char* name;
+    std::string name;
     bool had;
     std::string value;
   };
   std::vector<Saved> saved;
-  for (const char* name : {"OPENBLAS_CORETYPE", "JUSTASK_BLAS"}) {
-    const char* v = std::getenv(name);
+  bool set = true;
+  for (const auto& [name, value] : env) {
+    const char* v = std::getenv(name.c_str());
     saved.push_back({name, v != nullptr, v != nullptr ? v : ""});
+    set = set && setenv(name.c_str(), value.c_str(), 1) == 0;
   }
-  if (setenv("OPENBLAS_CORETYPE", core.c_str(), 1) == 0 && setenv("JUSTASK_BLAS", "keep", 1) == 0) {
-    execv("/proc/self/exe", argv);
-  }
-  // Not re-executed: carry on with OpenBLAS's choice, the environment as it was.
+  if (set) execv("/proc/self/exe", argv);
+  // Not re-executed: carry on with the environment as it was.
   for (const auto& s : saved) {
     if (s.had) {
-      setenv(s.name, s.value.c_str(), 1);
+      setenv(s.name.c_str(), s.value.c_str(), 1);
     } else {
-      unsetenv(s.name);
+      unsetenv(s.name.c_str());
     }
   }
 }

@@ -488,6 +488,28 @@ TEST_F(Cli, DoctorRunsAvx512BlasKernelsWhereTheCpuHasThem) {
       << chosen.describe();
 }
 
+// Commands that run torch re-execute with OMP_WAIT_POLICY=PASSIVE where it is unset (torch's
+// idle threads would otherwise spin and take the cores from OpenBLAS's); a value set is kept.
+TEST_F(Cli, TorchCommandsLetIdleThreadsWaitPassively) {
+  auto waitLine = [](const RunResult& r) {
+    for (const auto& l : lines(r.out)) {
+      if (l.rfind("torch threads wait:", 0) == 0) return l;
+    }
+    return std::string();
+  };
+  RunResult unset, active;
+  {
+    const justask::testing::EnvGuard wait("OMP_WAIT_POLICY");
+    unsetenv("OMP_WAIT_POLICY");
+    unset = run({"doctor"});
+    setenv("OMP_WAIT_POLICY", "ACTIVE", 1);
+    active = run({"doctor"});
+  }
+  ASSERT_EQ(unset.code, 0) << unset.describe();
+  EXPECT_EQ(waitLine(unset), "torch threads wait: OMP_WAIT_POLICY=PASSIVE") << unset.describe();
+  EXPECT_EQ(waitLine(active), "torch threads wait: OMP_WAIT_POLICY=ACTIVE") << active.describe();
+}
+
 TEST_F(Cli, BadJustaskBlasValueIsNamed) {
   RunResult r;
   {

@@ -8,8 +8,17 @@
 // about 1.5 times faster with the SkylakeX kernels (README, "Training speed"). justask therefore
 // re-executes itself once with OPENBLAS_CORETYPE=SkylakeX when the CPU has AVX-512 (F, CD, BW,
 // DQ, VL) and the running kernels do not use it. JUSTASK_BLAS=keep keeps OpenBLAS's choice.
+//
+// Thread pools: torch's threads (libgomp) and OpenBLAS's (pthreads) are two pools. libgomp's
+// idle threads spin after each parallel region (OMP_WAIT_POLICY unset) and take the cores from
+// OpenBLAS's threads: a 2048-d training iteration on two threads of the 2-core machine took
+// 3.77 s, against 1.68 s with OMP_WAIT_POLICY=PASSIVE and 2.2 s on one thread (README,
+// "Training speed"). libgomp reads the variable when it is loaded, before main(), so commands
+// that run torch re-execute once with it set where it is unset; a value the user set is kept.
 
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace justask {
 
@@ -40,9 +49,15 @@ bool cpuHasAvx512();
 /// unset, lets justask choose; any other value throws InvalidArgument naming it).
 std::string preferredBlasCore();
 
-/// When preferredBlasCore() is not empty: sets OPENBLAS_CORETYPE to it and JUSTASK_BLAS=keep
-/// (so that it happens once) and re-executes this program (/proc/self/exe) with the same
-/// arguments. Returns, changing nothing, otherwise or when the re-execution fails.
-void selectBlasKernels(char** argv);
+/// The environment variables this process should re-execute with, in order: OPENBLAS_CORETYPE
+/// = preferredBlasCore() and JUSTASK_BLAS=keep (so that it happens once) when that is not
+/// empty, and, for a command that runs torch (`runsTorch`), OMP_WAIT_POLICY=PASSIVE when
+/// OMP_WAIT_POLICY is unset. Empty when nothing is to change.
+std::vector<std::pair<std::string, std::string>> preferredEnvironment(bool runsTorch);
+
+/// When preferredEnvironment(runsTorch) is not empty: sets it and re-executes this program
+/// (/proc/self/exe) with the same arguments. Returns, the environment as it was, otherwise or
+/// when the re-execution fails.
+void selectThreadingAndBlas(char** argv, bool runsTorch);
 
 }  // namespace justask
