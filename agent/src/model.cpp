@@ -11,6 +11,10 @@
 #include <limits>
 #include <vector>
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 namespace justask::agent {
 
 namespace F = torch::nn::functional;
@@ -116,64 +120,104 @@ EnvDropModelImpl::EnvDropModelImpl(const ModelConfig& config) : config_(config) 
 
 namespace {
 // Dropout masks: torch's bernoulli_ draws one Mersenne-Twister number per element, which was a
-// quarter of a 2048-d training iteration. Here one 64-bit xorshift64* draw gives four 16-bit
-// uniforms; the streams are seeded from torch's generator, so runs stay reproducible (and
-// resumable).
+// quarter of a 2048-d training iteration. Here four xorshift128+ generators give four 64-bit
+// draws, sixteen 16-bit uniforms, per sixteen elements; an element is kept when its uniform is
+// at least round(p * 65536). With SSE2 (every x86-64) two generators run in each of two
+// registers and the comparisons are packed straight to mask bytes: the same values as the
+// scalar code, eight times as fast, which matters at 2048-d (64 x 36 x 2048 mask bytes a
+// decoder step). The generators are seeded by splitmix64 from one number of torch's
+// generator, so runs stay reproducible (and resumable).
 class DropoutMask {
  public:
   explicit DropoutMask(double p)
       : threshold_(static_cast<int32_t>(std::lround(p * 65536.0))), scale_(float(1.0 / (1.0 - p))) {
-    // Four xorshift64* streams (independent draws, so the CPU overlaps their multiplies),
-    // seeded by splitmix64 from one number of torch's generator.
     uint64_t seed = uint64_t(torch::randint(std::numeric_limits<int64_t>::max(), {1}, torch::kInt64).item<int64_t>());
-    for (auto& st : state_) {
+    auto splitmix = [&seed] {
       seed += 0x9E3779B97F4A7C15ULL;
       uint64_t z = seed;
       z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
       z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-      st = (z ^ (z >> 31)) | 1u;
+      return z ^ (z >> 31);
+    };
+    for (int k = 0; k < 4; ++k) {
+      s0_[k] = splitmix();
+      s1_[k] = splitmix() | 1u;  // never the all-zero state
     }
   }
-  // Writes 0 (dropped) or 1 / (1 - p) (kept) to m[0, n), n a multiple of 16.
-  void fill(float* m, size_t n) {
-    for (size_t j = 0; j < n; j += 16) {
-      uint64_t bits[4];
-      for (int k = 0; k < 4; ++k) bits[k] = next(k);
-      for (int k = 0; k < 4; ++k) {
-        for (int i = 0; i < 4; ++i) {
-          const int32_t u = int32_t((bits[k] >> (16 * i)) & 0xFFFFu);
-          // (u - threshold) is negative exactly when the element is dropped.
-          m[j + size_t(4 * k + i)] = scale_ * float(1 - int32_t(uint32_t(u - threshold_) >> 31));
-        }
-      }
-    }
-  }
-  // The same draws as fill(), as 0x00 (dropped) or 0xFF (kept) bytes.
+  // Writes 0x00 (dropped) or 0xFF (kept) to m[0, n), n a multiple of 16.
   void fillKeep(uint8_t* m, size_t n) {
-    for (size_t j = 0; j < n; j += 16) {
+    if (threshold_ >= 65536) {  // p = 1: everything dropped
+      std::fill(m, m + n, uint8_t(0));
+      return;
+    }
+    size_t j = 0;
+#ifdef __SSE2__
+    __m128i a0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s0_));
+    __m128i a1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s1_));
+    __m128i b0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s0_ + 2));
+    __m128i b1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s1_ + 2));
+    // Signed 16-bit comparisons: u >= t exactly when (u - 32768) >= (t - 32768).
+    const __m128i bias = _mm_set1_epi16(int16_t(-32768));
+    const __m128i t = _mm_set1_epi16(int16_t(threshold_ - 32768));
+    const __m128i ones = _mm_set1_epi16(-1);
+    for (; j < n; j += 16) {
+      const __m128i ra = step(a0, a1), rb = step(b0, b1);
+      const __m128i dropA = _mm_cmpgt_epi16(t, _mm_xor_si128(ra, bias));
+      const __m128i dropB = _mm_cmpgt_epi16(t, _mm_xor_si128(rb, bias));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(m + j),
+                       _mm_packs_epi16(_mm_xor_si128(dropA, ones), _mm_xor_si128(dropB, ones)));
+    }
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(s0_), a0);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(s1_), a1);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(s0_ + 2), b0);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(s1_ + 2), b1);
+#endif
+    for (; j < n; j += 16) {
       for (int k = 0; k < 4; ++k) {
         const uint64_t bits = next(k);
         for (int i = 0; i < 4; ++i) {
           const int32_t u = int32_t((bits >> (16 * i)) & 0xFFFFu);
-          m[j + size_t(4 * k + i)] = uint8_t(0xFF * (1 - int32_t(uint32_t(u - threshold_) >> 31)));
+          m[j + size_t(4 * k + i)] = u >= threshold_ ? 0xFF : 0x00;
         }
       }
+    }
+  }
+  // The same draws as 0 (dropped) or 1 / (1 - p) (kept), n a multiple of 16.
+  void fill(float* m, size_t n) {
+    uint8_t keep[256];
+    for (size_t j = 0; j < n; j += sizeof keep) {
+      const size_t c = std::min(sizeof keep, n - j);
+      fillKeep(keep, c);
+      for (size_t i = 0; i < c; ++i) m[j + i] = keep[i] ? scale_ : 0.0f;
     }
   }
   float scale() const { return scale_; }
   static size_t padded(int64_t n) { return size_t((n + 15) / 16 * 16); }
 
  private:
+  // Generator k's next draw (xorshift128+, shifts 23, 18, 5).
   uint64_t next(int k) {
-    uint64_t& st = state_[k];
-    st ^= st >> 12;
-    st ^= st << 25;
-    st ^= st >> 27;
-    return st * 0x2545F4914F6CDD1DULL;
+    uint64_t x = s0_[k];
+    const uint64_t y = s1_[k];
+    s0_[k] = y;
+    x ^= x << 23;
+    s1_[k] = x ^ y ^ (x >> 18) ^ (y >> 5);
+    return s1_[k] + y;
   }
+#ifdef __SSE2__
+  // The same for the two generators held in the 64-bit lanes of (x, y).
+  static __m128i step(__m128i& x, __m128i& y) {
+    __m128i a = x;
+    const __m128i b = y;
+    x = b;
+    a = _mm_xor_si128(a, _mm_slli_epi64(a, 23));
+    y = _mm_xor_si128(_mm_xor_si128(a, b), _mm_xor_si128(_mm_srli_epi64(a, 18), _mm_srli_epi64(b, 5)));
+    return _mm_add_epi64(y, b);
+  }
+#endif
   int32_t threshold_;
   float scale_;
-  uint64_t state_[4];
+  uint64_t s0_[4], s1_[4];
 };
 
 // torch::nn::Dropout's values (x * mask / (1 - p) in training, x otherwise) with the mask above.

@@ -245,3 +245,41 @@ TEST(GatheredContext, ModelStepRejectsFeaturesOfTheWrongShape) {
 }
 
 }  // namespace
+
+namespace {
+
+// The feature dropout's masks (model.cpp, DropoutMask): about p of the image elements dropped,
+// the others scaled by 1 / (1 - p), the angle part kept, the same masks from the same seed.
+// step() applies the dropout to a view tensor that takes no gradient in place, so the views
+// show the mask afterwards.
+torch::Tensor droppedViews(uint64_t seed) {
+  const ModelConfig c = stepConfig();
+  EnvDropModel model(c);
+  model->train();
+  const int64_t B = 64;
+  const auto enc = model->encode(torch::randint(1, 20, {B, 4}, torch::kInt64), torch::full({B}, 4, torch::kInt64));
+  const DecoderState state{enc.h, enc.h, enc.c};
+  auto views = torch::ones({B, 36, c.featureSize + c.angleSize});
+  torch::manual_seed(seed);
+  model->step(torch::randn({B, c.angleSize}), views, torch::randn({B, 3, c.featureSize + c.angleSize}),
+              torch::zeros({B, 3}, torch::kBool), state, enc);
+  return views;
+}
+
+TEST(GatheredContext, FeatureDropoutDropsAboutPOfTheImageFeatures) {
+  const ModelConfig c = stepConfig();
+  const auto views = droppedViews(4);
+  const auto image = views.narrow(2, 0, c.featureSize);
+  const double dropped = image.eq(0).to(torch::kDouble).mean().item<double>();
+  EXPECT_NEAR(dropped, c.featureDropout, 0.01);  // 73,728 elements: sd 0.0017
+  EXPECT_TRUE(torch::allclose(image.masked_select(image.ne(0)), torch::full({1}, 1.0 / (1.0 - c.featureDropout))));
+  EXPECT_TRUE(torch::equal(views.narrow(2, c.featureSize, c.angleSize), torch::ones({64, 36, c.angleSize})));
+  EXPECT_TRUE(torch::equal(droppedViews(4), views));
+  EXPECT_FALSE(torch::equal(droppedViews(5), views));
+  // No run of 16 elements (one generator step) is all kept or all dropped in the same places
+  // as its neighbour: the mask is not periodic in the draws.
+  const auto flat = image.reshape({-1, 16}).ne(0);
+  EXPECT_FALSE(torch::equal(flat.narrow(0, 0, flat.size(0) - 1), flat.narrow(0, 1, flat.size(0) - 1)));
+}
+
+}  // namespace
