@@ -1,6 +1,7 @@
 #include "justask/bench/train_bench.h"
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <memory>
 #include <random>
@@ -103,7 +104,9 @@ BenchReport runTrainBench(const TrainBenchOptions& o) {
   BenchReport report("train");
   report.setting("tasks", o.tasks);
   report.setting("batch", std::to_string(o.batch));
-  report.setting("threads", std::to_string(o.threads) + " (torch and OpenBLAS)");
+  const char* wait = std::getenv("OMP_WAIT_POLICY");
+  report.setting("threads", std::to_string(o.threads) + " (torch and OpenBLAS; OMP_WAIT_POLICY " +
+                                (wait != nullptr ? std::string(wait) : std::string("unset")) + ")");
   report.setting("scans", std::to_string(o.scans));
   report.setting("iterations timed", std::to_string(o.iterations) + " (after " + std::to_string(o.warmup) + " warm-up)");
   report.setting("BLAS kernels", blasDescription() + " (justask doctor; JUSTASK_BLAS=keep keeps OPENBLAS_CORETYPE)");

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
@@ -327,6 +328,35 @@ TEST_F(Cli, BenchSimPrintsTableAndWritesJson) {
     }
   }
   EXPECT_TRUE(found) << j.dump(2);
+}
+
+// `bench train` on the fixture's tasks (one tiny run per input; EnvDrop sizes): every figure,
+// and the settings say the threads wait passively (re-executed with OMP_WAIT_POLICY=PASSIVE,
+// which its child processes inherit).
+TEST_F(Cli, BenchTrainMeasuresEveryInput) {
+  const std::string vocab = (dir_ / "vocab.txt").string();
+  RunResult r = run({"vocab", "--tasks", tasks_.string(), "--min-count", "1", "--out", vocab});
+  ASSERT_EQ(r.code, 0) << r.describe();
+  const std::string out = (dir_ / "bench" / "train.json").string();
+  {
+    const justask::testing::EnvGuard wait("OMP_WAIT_POLICY");
+    unsetenv("OMP_WAIT_POLICY");
+    r = run({"bench", "train", "--graphs", graphs_.string(), "--vocab", vocab, "--tasks", tasks_.string(), "--batch",
+             "2", "--warmup", "0", "--iterations", "1", "--json", out});
+  }
+  ASSERT_EQ(r.code, 0) << r.describe();
+  EXPECT_NE(r.out.find("threads: 1 (torch and OpenBLAS; OMP_WAIT_POLICY PASSIVE)"), std::string::npos) << r.describe();
+  const json j = json::parse(slurp(out));
+  std::set<std::string> names;
+  for (const auto& f : j.at("figures")) {
+    names.insert(f.at("name").get<std::string>());
+    EXPECT_GT(f.at("value").get<double>(), 0.0) << f.dump();
+  }
+  for (const std::string input : {"2048-d", "512-d", "blind"}) {
+    for (const std::string figure : {" s/iteration", " iterations/s", " peak memory"}) {
+      EXPECT_TRUE(names.count(input + figure)) << input + figure << "\n" << j.dump(2);
+    }
+  }
 }
 
 TEST_F(Cli, BenchSimRejectsNonPositiveSeconds) {
