@@ -12,8 +12,8 @@
 // Thread pools: torch's threads (libgomp) and OpenBLAS's (pthreads) are two pools. libgomp's
 // idle threads spin after each parallel region (OMP_WAIT_POLICY unset) and take the cores from
 // OpenBLAS's threads: a 2048-d training iteration on two threads of the 2-core machine took
-// 3.77 s, against 1.68 s with OMP_WAIT_POLICY=PASSIVE and 2.2 s on one thread (README,
-// "Training speed"). libgomp reads the variable when it is loaded, before main(), so commands
+// 2.86 s with OMP_WAIT_POLICY=ACTIVE, against 1.11 s with PASSIVE and 1.76 s on one thread
+// (README, "Training speed"). libgomp reads the variable when it is loaded, before main(), so commands
 // that run torch re-execute once with it set where it is unset; a value the user set is kept.
 
 #include <string>
