@@ -70,6 +70,14 @@ std::vector<std::string> lines(const std::string& text) {
   return v;
 }
 
+// The first line of `text` that starts with `prefix`, or empty.
+std::string lineStartingWith(const std::string& text, const std::string& prefix) {
+  for (const auto& l : lines(text)) {
+    if (l.rfind(prefix, 0) == 0) return l;
+  }
+  return {};
+}
+
 // Viewpoints a (0,0), b (0,2), c (2,2), all at z 1.5; a-b and b-c unobstructed both ways.
 std::string tinyConnectivity() {
   struct Vp {
@@ -494,12 +502,7 @@ TEST_F(Cli, FeaturesConvertRoundTrip) {
 // OPENBLAS_CORETYPE=Haswell (this machine's environment sets it) on a CPU with AVX-512:
 // justask re-executes itself with the SkylakeX kernels; JUSTASK_BLAS=keep keeps Haswell.
 TEST_F(Cli, DoctorRunsAvx512BlasKernelsWhereTheCpuHasThem) {
-  auto blasLine = [](const RunResult& r) {
-    for (const auto& l : lines(r.out)) {
-      if (l.rfind("BLAS kernels:", 0) == 0) return l;
-    }
-    return std::string();
-  };
+  auto blasLine = [](const RunResult& r) { return lineStartingWith(r.out, "BLAS kernels:"); };
   RunResult chosen, kept;
   {
     const justask::testing::EnvGuard core("OPENBLAS_CORETYPE"), mode("JUSTASK_BLAS");
@@ -521,12 +524,7 @@ TEST_F(Cli, DoctorRunsAvx512BlasKernelsWhereTheCpuHasThem) {
 // Commands that run torch re-execute with OMP_WAIT_POLICY=PASSIVE where it is unset (torch's
 // idle threads would otherwise spin and take the cores from OpenBLAS's); a value set is kept.
 TEST_F(Cli, TorchCommandsLetIdleThreadsWaitPassively) {
-  auto waitLine = [](const RunResult& r) {
-    for (const auto& l : lines(r.out)) {
-      if (l.rfind("torch threads wait:", 0) == 0) return l;
-    }
-    return std::string();
-  };
+  auto waitLine = [](const RunResult& r) { return lineStartingWith(r.out, "torch threads wait:"); };
   RunResult unset, active;
   {
     const justask::testing::EnvGuard wait("OMP_WAIT_POLICY");

@@ -232,7 +232,7 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
     // The view and candidate features where they lie (feature store, angle tables), read in
     // place by the model; as tensors only end to end, where the CNN's features are added.
     const bool dense = world.pixels != nullptr;
-    torch::Tensor views, candFeat, candAngles;
+    torch::Tensor views, candFeat, candAngles, askOnes;
     agent::GatheredContext viewsAt, candsAt;
     if (dense) {
       views = torch::empty({R, 36, F});
@@ -247,7 +247,8 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
         c->angles.assign(size_t(R) * size_t(n), nullptr);
       }
       candAngles = torch::empty({R * K, A});
-      candsAt.owners = {candAngles, torch::ones({std::max(D, A)})};  // the ask's features: ones
+      askOnes = torch::ones({std::max(D, A)});  // the ask's image and angle features
+      candsAt.owners = {candAngles, askOnes};
     }
     auto candMask = torch::ones({R, K}, torch::kBool);
     auto action = torch::empty({R, A});
@@ -278,9 +279,8 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
           candsAt.angles[i] = angle;
         }
         if (ask >= 0) {
-          const float* ones = candsAt.owners[1].data_ptr<float>();
-          candsAt.images[size_t(r * K + ask)] = D > 0 ? ones : nullptr;
-          candsAt.angles[size_t(r * K + ask)] = ones;
+          candsAt.images[size_t(r * K + ask)] = D > 0 ? askOnes.data_ptr<float>() : nullptr;
+          candsAt.angles[size_t(r * K + ask)] = askOnes.data_ptr<float>();
         }
       }
       for (size_t k = 0; k < cl.size(); ++k) mptr[int64_t(r) * K + int64_t(k)] = false;
