@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 SHARED_DATA ?= ../shared/data
 WERROR ?= $(if $(CI),ON,OFF)
 
-.PHONY: all deps configure build demo test bench format clean
+.PHONY: all deps configure build app demo test bench format clean
 
 all: build
 
@@ -19,13 +19,18 @@ configure: deps
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 
-demo: build
+# The demo and the benchmarks need only the command-line program, not the test binaries
+# (about 7.5 of the full build's 12.5 minutes on the 2-core machine).
+app: configure
+	@cmake --build $(BUILD) -j $(JOBS) --target justask
+
+demo: app
 	./$(BUILD)/app/justask demo --out $(BUILD)/demo
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
-bench: build
+bench: app
 	@if [ -d $(SHARED_DATA)/matterport/connectivity ]; then \
 	  ./$(BUILD)/app/justask bench sim --graphs $(SHARED_DATA)/matterport/connectivity --json $(BUILD)/bench-sim.json; \
 	else \
