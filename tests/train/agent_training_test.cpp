@@ -276,6 +276,17 @@ TEST(AgentTraining, AskImitationAsksWhereTheAgentsOwnMoveIsWrong) {
   EXPECT_TRUE(std::isfinite(s.askLoss.item<double>()));
   EXPECT_GT(s.askLoss.item<double>(), 0.0);
   EXPECT_TRUE(s.askLoss.requires_grad());
+  // Labelled by confusion instead (askImitationGap): the overfit agent, right everywhere, is
+  // still asked to ask where its top-two gap is below the threshold. A gap of 1 covers every
+  // decision (each step of the path, the cap of questions aside); a vanishing one none.
+  o.askImitationGap = 1.0;
+  const int everywhere = teacherQuestions(trained.model);
+  int decisions = 0;
+  for (const auto& e : f.episodes) decisions += std::min(int(e.path.size()), o.maxQuestions);
+  EXPECT_EQ(everywhere, decisions);
+  o.askImitationGap = 1e-12;
+  EXPECT_EQ(teacherQuestions(trained.model), 0);
+  EXPECT_EQ(teacherQuestions(fresh), 0);
 }
 
 TEST(AgentTraining, AskAgentWithALargeAskCostAsksLess) {
@@ -379,8 +390,12 @@ TEST(AgentTraining, ConfigErrorsNameTheKey) {
             std::string::npos);
   EXPECT_NE(messageOf<InvalidArgument>([] { TrainConfig::fromJson({{"ask_imitation", "yes"}}); }).find("ask_imitation"),
             std::string::npos);
-  const auto c = TrainConfig::fromJson({{"ask_reward", 0.3}, {"policy", "asa"}, {"ask_imitation", true}});
+  EXPECT_NE(messageOf<InvalidArgument>([] { TrainConfig::fromJson({{"ask_imitation_gap", 2}}); }).find("ask_imitation_gap"),
+            std::string::npos);
+  const auto c = TrainConfig::fromJson(
+      {{"ask_reward", 0.3}, {"policy", "asa"}, {"ask_imitation", true}, {"ask_imitation_gap", 0.1}});
   EXPECT_TRUE(c.askImitation);
+  EXPECT_DOUBLE_EQ(c.askImitationGap, 0.1);
   EXPECT_DOUBLE_EQ(c.askReward, 0.3);
   EXPECT_EQ(c.policy, Policy::ASA);
   EXPECT_EQ(TrainConfig::fromJson(c.toJson()).toJson(), c.toJson());

@@ -73,11 +73,26 @@ bool asGoodAs(const NavGraph& g, int vp, int goal, const navgraph::CandidateList
 struct AskLabels {
   std::vector<int64_t> rows, cols;
   std::vector<float> wrong;
+  double gap = 0;  ///< > 0: label by the model's confusion instead (RolloutOptions::askImitationGap)
 
   bool add(const float* logitsRow, int r, int askCol, const NavGraph& g, int vp, int goal,
            const navgraph::CandidateList& cl, int best, double successDistance) {
-    const int own = int(std::max_element(logitsRow, logitsRow + cl.size() + 1) - logitsRow);
-    const bool w = !asGoodAs(g, vp, goal, cl, own, best, successDistance);
+    const int n = int(cl.size()) + 1;  // the moves and STOP; `ask` left out
+    bool w;
+    if (gap > 0) {
+      const float top = *std::max_element(logitsRow, logitsRow + n);
+      double z = 0, p0 = -1, p1 = -1;
+      for (int k = 0; k < n; ++k) z += std::exp(double(logitsRow[k] - top));
+      for (int k = 0; k < n; ++k) {
+        const double p = std::exp(double(logitsRow[k] - top)) / z;
+        if (p > p0) p1 = p0, p0 = p;
+        else if (p > p1) p1 = p;
+      }
+      w = n >= 2 && p0 - p1 < gap;
+    } else {
+      const int own = int(std::max_element(logitsRow, logitsRow + n) - logitsRow);
+      w = !asGoodAs(g, vp, goal, cl, own, best, successDistance);
+    }
     rows.push_back(r);
     cols.push_back(askCol);
     wrong.push_back(w ? 1.0f : 0.0f);
@@ -322,6 +337,7 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
     torch::Tensor logitsDetached;
     if (o.askImitation && (teacher || a2c)) logitsDetached = logits.detach().contiguous();
     AskLabels askLabels;
+    askLabels.gap = o.askImitationGap;
     for (int r = 0; teacher && r < R; ++r) {
       const auto& s = st[size_t(rows[size_t(r)])];
       const EnvEpisode& e = *batch[size_t(rows[size_t(r)])];

@@ -44,6 +44,7 @@ nlohmann::json TrainConfig::toJson() const {
           {"ask_reward", askReward},
           {"shaping", shaping},
           {"ask_imitation", askImitation},
+          {"ask_imitation_gap", askImitationGap},
           {"max_questions", maxQuestions},
           {"noise", noise},
           {"fine_tune_cnn", fineTuneCnn},
@@ -98,6 +99,7 @@ TrainConfig TrainConfig::fromJson(const nlohmann::json& j, TrainConfig c) {
     else if (k == "ask_reward") number(c.askReward, -1e6, 1e6);
     else if (k == "shaping") boolean(c.shaping);
     else if (k == "ask_imitation") boolean(c.askImitation);
+    else if (k == "ask_imitation_gap") number(c.askImitationGap, 0, 1);
     else if (k == "max_questions") integer(c.maxQuestions, 0);
     else if (k == "noise") number(c.noise, 0, 1);
     else if (k == "fine_tune_cnn") boolean(c.fineTuneCnn);
@@ -143,6 +145,7 @@ IterationResult trainIteration(agent::EnvDropModel& model, torch::optim::Optimiz
   teacherOpt.computeLoss = true;
   teacherOpt.maxQuestions = config.maxQuestions;
   teacherOpt.askImitation = config.policy == Policy::ASA && config.askImitation;
+  teacherOpt.askImitationGap = config.askImitationGap;
   RolloutOptions sampleOpt = teacherOpt;
   sampleOpt.feedback = Feedback::Sample;
   sampleOpt.askReward = config.askReward;

@@ -56,6 +56,10 @@ struct RolloutOptions {
   /// move follows as the answer. Sampling (with computeLoss): `askLoss`, the same binary cross
   /// entropy at every state (its own, possibly off the path) where asking is possible.
   bool askImitation = false;
+  /// With askImitation, > 0: "ask" is the label where the model is confused instead, i.e. where
+  /// the top-two gap of its probabilities over the moves and STOP is below this (the MC rule
+  /// of epsilon = this, learnt as the ask action); 0: where its own move is wrong (above).
+  double askImitationGap = 0;
   double gamma = 0.9;
   double entropyWeight = 0.01;
   double successDistance = 3.0;

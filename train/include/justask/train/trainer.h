@@ -31,6 +31,7 @@ struct TrainConfig {
   double askReward = 0.1;        ///< ASA: r_ask
   bool shaping = true;           ///< ASA: DIS + DEV in the critic target
   bool askImitation = false;     ///< ASA: also imitate asking where the agent's own move is wrong
+  double askImitationGap = 0;    ///< ASA imitation: > 0 = ask where the top-two gap is below it
   int maxQuestions = 10;
   double noise = 0.0;            ///< oracle noise while training
   bool fineTuneCnn = false;      ///< end to end (AgentWorld::pixels): train the CNN jointly
