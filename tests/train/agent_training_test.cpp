@@ -392,6 +392,9 @@ TEST(AgentTraining, ConfigErrorsNameTheKey) {
             std::string::npos);
   EXPECT_NE(messageOf<InvalidArgument>([] { TrainConfig::fromJson({{"ask_imitation_gap", 2}}); }).find("ask_imitation_gap"),
             std::string::npos);
+  EXPECT_NE(messageOf<InvalidArgument>([] { TrainConfig::fromJson({{"ask_imitation_gap", 0.1}}); })
+                .find("needs \"ask_imitation\": true"),
+            std::string::npos);
   const auto c = TrainConfig::fromJson(
       {{"ask_reward", 0.3}, {"policy", "asa"}, {"ask_imitation", true}, {"ask_imitation_gap", 0.1}});
   EXPECT_TRUE(c.askImitation);
