@@ -70,6 +70,17 @@ bool asGoodAs(const NavGraph& g, int vp, int goal, const navgraph::CandidateList
 
 // ASA imitation labels of one step: at each row where asking is offered, whether the agent's
 // own greedy action (STOP included; from the step's detached logits) is not as good as `best`.
+// The top-two gap of probabilities p[0..count) (MC's confusion): p_sorted[0] - p_sorted[1].
+template <class T>
+T topTwoGap(const T* p, int count) {
+  T p0 = -1, p1 = -1;
+  for (int k = 0; k < count; ++k) {
+    if (p[k] > p0) p1 = p0, p0 = p[k];
+    else if (p[k] > p1) p1 = p[k];
+  }
+  return p0 - p1;
+}
+
 struct AskLabels {
   std::vector<int64_t> rows, cols;
   std::vector<float> wrong;
@@ -81,14 +92,11 @@ struct AskLabels {
     bool w;
     if (gap > 0) {
       const float top = *std::max_element(logitsRow, logitsRow + n);
-      double z = 0, p0 = -1, p1 = -1;
-      for (int k = 0; k < n; ++k) z += std::exp(double(logitsRow[k] - top));
-      for (int k = 0; k < n; ++k) {
-        const double p = std::exp(double(logitsRow[k] - top)) / z;
-        if (p > p0) p1 = p0, p0 = p;
-        else if (p > p1) p1 = p;
-      }
-      w = n >= 2 && p0 - p1 < gap;
+      std::vector<double> p(static_cast<size_t>(n));
+      double z = 0;
+      for (int k = 0; k < n; ++k) z += (p[size_t(k)] = std::exp(double(logitsRow[k] - top)));
+      for (double& v : p) v /= z;
+      w = n >= 2 && topTwoGap(p.data(), n) < gap;
     } else {
       const int own = int(std::max_element(logitsRow, logitsRow + n) - logitsRow);
       w = !asGoodAs(g, vp, goal, cl, own, best, successDistance);
@@ -439,12 +447,7 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
       bool asked = false;
       if (o.policy == Policy::MC && policyChoice && s.questions < o.maxQuestions && n >= 1) {
         const float* p = probsMc.data_ptr<float>() + int64_t(r) * probsMc.size(1);
-        float p0 = -1, p1 = -1;
-        for (int k = 0; k <= n; ++k) {
-          if (p[k] > p0) p1 = p0, p0 = p[k];
-          else if (p[k] > p1) p1 = p[k];
-        }
-        if (p0 - p1 < o.epsilon) {
+        if (topTwoGap(p, n + 1) < o.epsilon) {
           a = oracle.answer(g, s.vp, e.goal(), cl, rng);
           asked = true;
         }
