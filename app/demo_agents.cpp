@@ -147,7 +147,9 @@ void runDemoAgents(const DemoAgentOptions& o) {
   std::cout << "== 6. agents in the unseen houses (" << eps.size() << " episodes, simulated oracle): base, MC, ASA\n";
   const std::string results = joinPath(o.out, "results");
   fs::create_directories(results);
-  auto mc = train::mcSweep(base.model, world, eps, unseen, {0.1, 0.2, 0.3, 0.4, 0.5}, o.seed);
+  // The paper's epsilons and, below them, 0.02 and 0.04, where this base asks about twice or less
+  // an episode (it is less confident than the paper's: at 0.1 it already asks 2.4 times).
+  auto mc = train::mcSweep(base.model, world, eps, unseen, {0.02, 0.04, 0.1, 0.2, 0.3, 0.4, 0.5}, o.seed);
   std::vector<std::pair<double, agent::EnvDropModel>> asaList{
       {asa.meta["train_config"].value("ask_reward", 0.1), asa.model}};
   auto as = train::asaSweep(asaList, world, eps, unseen, o.seed);
@@ -165,7 +167,10 @@ void runDemoAgents(const DemoAgentOptions& o) {
                 r["ne"].get<double>(), r["questions"].get<double>(), 100 * r["ask_percentage"].get<double>());
   };
   row(mc["rows"][0], "base");
-  row(mc["rows"][5], "MC eps=0.5");
+  for (const auto& r : mc["rows"]) {
+    const double e = r.value("epsilon", -1.0);
+    if (e == 0.04 || e == 0.5) row(r, e == 0.5 ? "MC eps=0.5" : "MC eps=0.04");
+  }
   row(as["rows"][0], "ASA");
 
   std::cout << "== 7. the snapshots a person sees when the agent asks\n";
