@@ -92,6 +92,10 @@ int Oracle::answer(const NavGraph& graph, int vp, int goal, const CandidateList&
     }
     if (sh < 0) sh = int(cands.size());
   }
+  return corrupt(sh, cands, rng);
+}
+
+int Oracle::corrupt(int sh, const CandidateList& cands, std::mt19937_64& rng) const {
   if (noise_ <= 0 || cands.empty()) return sh;
   std::uniform_real_distribution<double> u(0.0, 1.0);
   if (u(rng) >= noise_) return sh;

@@ -287,6 +287,26 @@ TEST(AgentTraining, AskImitationAsksWhereTheAgentsOwnMoveIsWrong) {
   o.askImitationGap = 1e-12;
   EXPECT_EQ(teacherQuestions(trained.model), 0);
   EXPECT_EQ(teacherQuestions(fresh), 0);
+  // With answer noise the imitation's questions get the noisy oracle's answers (C = 1: always
+  // wrong) and the teacher leads back from where they go: the first answer leaves the path, and
+  // once the questions are spent (or a wrong STOP ends it) the teacher's moves reach the goal.
+  o.askImitationGap = 1.0;
+  o.noise = 1.0;
+  std::mt19937_64 noisyRng(3);
+  const auto noisy = rollout(trained.model, f.world, batch, o, noisyRng);
+  EXPECT_TRUE(std::isfinite(noisy.mlLoss));
+  int atGoal = 0;
+  for (size_t i = 0; i < f.episodes.size(); ++i) {
+    const auto& e = f.episodes[i];
+    const auto& g = f.graphs->at(e.scan);
+    const auto& t = noisy.trajectories[i];
+    ASSERT_FALSE(t.asks.empty());
+    EXPECT_EQ(t.asks[0].step, 0);
+    EXPECT_NE(t.asks[0].answer, g.viewpoint(e.path[1]).id);
+    EXPECT_LE(int(t.asks.size()), o.maxQuestions);  // fewer where a wrong answer was STOP (one move)
+    atGoal += t.path.back().viewpoint == g.viewpoint(e.goal()).id;
+  }
+  EXPECT_GE(atGoal, int(f.episodes.size()) / 2);
 }
 
 TEST(AgentTraining, AskAgentWithALargeAskCostAsksLess) {

@@ -438,7 +438,7 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
       auto& traj = result.trajectories[size_t(i)];
       bool policyChoice = true;
       int a = chosen[size_t(r)];
-      if (teacher) a = target[size_t(r)] >= 0 ? target[size_t(r)] : oracle.answer(g, s.vp, e.goal(), cl, rng);
+      if (teacher) a = target[size_t(r)] >= 0 ? target[size_t(r)] : agent::Oracle().answer(g, s.vp, e.goal(), cl, rng);
       if (s.forced >= 0) {  // the answer to the previous step's question
         a = s.forced;
         s.forced = -1;
@@ -456,8 +456,9 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
       const double distBefore = g.distance(s.vp, e.goal());
       if (o.policy == Policy::ASA && a >= 0 && a == askIndex[size_t(r)]) {
         // A question: the state is kept; the next step executes the answer (while imitating,
-        // the teacher's move).
-        s.forced = teacher ? teacherMove[size_t(r)] : oracle.answer(g, s.vp, e.goal(), cl, rng);
+        // the teacher's move, as noisy as the oracle: the imitation then shows the way back
+        // from where a wrong answer leads).
+        s.forced = teacher ? oracle.corrupt(teacherMove[size_t(r)], cl, rng) : oracle.answer(g, s.vp, e.goal(), cl, rng);
         ++s.questions;
         ++result.questions;
         traj.asks.push_back({int(traj.path.size()) - 1, g.viewpoint(s.vp).id,

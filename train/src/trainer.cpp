@@ -150,6 +150,7 @@ IterationResult trainIteration(agent::EnvDropModel& model, torch::optim::Optimiz
   teacherOpt.maxQuestions = config.maxQuestions;
   teacherOpt.askImitation = config.policy == Policy::ASA && config.askImitation;
   teacherOpt.askImitationGap = config.askImitationGap;
+  teacherOpt.noise = config.noise;  // the answers to the imitation's questions (ASA)
   RolloutOptions sampleOpt = teacherOpt;
   sampleOpt.feedback = Feedback::Sample;
   sampleOpt.askReward = config.askReward;

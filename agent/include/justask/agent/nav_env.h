@@ -69,6 +69,10 @@ class Oracle {
   /// next hop falls back to the candidate nearest the goal).
   int answer(const navgraph::NavGraph& graph, int vp, int goal, const navgraph::CandidateList& cands,
              std::mt19937_64& rng) const;
+  /// `right` (an index as shortestAction) as the noisy oracle gives it: with probability
+  /// noise() another action (CONVENTIONS.md, docs/FORMATS.md "Oracle noise"); without noise,
+  /// `right` itself and no draw from `rng`.
+  int corrupt(int right, const navgraph::CandidateList& cands, std::mt19937_64& rng) const;
 
  private:
   double noise_;
