@@ -1,5 +1,6 @@
 #include "demo_agents.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -122,6 +123,7 @@ void runDemoAgents(const DemoAgentOptions& o) {
     train::TrainConfig a = c;
     a.policy = train::Policy::ASA;
     a.iterations = o.asaIterations;
+    a.evalEvery = std::max(1, o.asaIterations / 4);  // the ASA's best is chosen among four validations
     const bool resumeAsa = fs::exists(joinPath(o.out, "runs/asa/checkpoint.pt"));
     train::trainAgent(a, data, joinPath(o.out, "runs/asa"), resumeAsa, resumeAsa ? "" : baseFile, true);
     fs::copy_file(joinPath(o.out, "runs/asa/best.pt"), asaFile, fs::copy_options::overwrite_existing);
@@ -147,9 +149,7 @@ void runDemoAgents(const DemoAgentOptions& o) {
   std::cout << "== 6. agents in the unseen houses (" << eps.size() << " episodes, simulated oracle): base, MC, ASA\n";
   const std::string results = joinPath(o.out, "results");
   fs::create_directories(results);
-  // The paper's epsilons and, below them, 0.02 and 0.04, where this base asks about twice or less
-  // an episode (it is less confident than the paper's: at 0.1 it already asks 2.4 times).
-  auto mc = train::mcSweep(base.model, world, eps, unseen, {0.02, 0.04, 0.1, 0.2, 0.3, 0.4, 0.5}, o.seed);
+  auto mc = train::mcSweep(base.model, world, eps, unseen, train::parseNumberList(train::kMcEpsilons, "epsilons"), o.seed);
   std::vector<std::pair<double, agent::EnvDropModel>> asaList{
       {asa.meta["train_config"].value("ask_reward", 0.1), asa.model}};
   auto as = train::asaSweep(asaList, world, eps, unseen, o.seed);

@@ -89,7 +89,7 @@ void addExperimentCommand(CLI::App& app) {
     auto* c = cmd->add_subcommand("mc", "Model Confusion: the base agent and MC at each epsilon (Table 1)");
     auto o = std::make_shared<ExperimentOptions>();
     auto agentFile = std::make_shared<std::string>();
-    auto eps = std::make_shared<std::string>("0.1,0.2,0.3,0.4,0.5");
+    auto eps = std::make_shared<std::string>(train::kMcEpsilons);
     addCommon(c, *o);
     c->add_option("--agent", *agentFile, "Trained base agent")->required();
     c->add_option("--epsilons", *eps, "Comma-separated thresholds")->capture_default_str();
@@ -136,6 +136,12 @@ void addExperimentCommand(CLI::App& app) {
             train::TrainConfig cfg = train::TrainConfig::fromJson(baseAgent.meta.value("train_config", nlohmann::json::object()));
             cfg.policy = train::Policy::ASA;
             cfg.askReward = r;
+            // The ASA's own training (the ask imitation) is the default, whatever the base's
+            // config says about it (a base never asks; bases trained before it became the default
+            // carry "ask_imitation": false).
+            const train::TrainConfig defaults;
+            cfg.askImitation = defaults.askImitation;
+            cfg.askImitationGap = defaults.askImitationGap;
             cfg.iterations = *iterations;
             cfg.maxMinutes = *minutes;
             train::TrainData data;

@@ -412,13 +412,20 @@ TEST(AgentTraining, ConfigErrorsNameTheKey) {
             std::string::npos);
   EXPECT_NE(messageOf<InvalidArgument>([] { TrainConfig::fromJson({{"ask_imitation_gap", 2}}); }).find("ask_imitation_gap"),
             std::string::npos);
-  EXPECT_NE(messageOf<InvalidArgument>([] { TrainConfig::fromJson({{"ask_imitation_gap", 0.1}}); })
+  EXPECT_NE(messageOf<InvalidArgument>([] { TrainConfig::fromJson({{"ask_imitation", false}, {"ask_imitation_gap", 0.1}}); })
                 .find("needs \"ask_imitation\": true"),
             std::string::npos);
-  const auto c = TrainConfig::fromJson(
-      {{"ask_reward", 0.3}, {"policy", "asa"}, {"ask_imitation", true}, {"ask_imitation_gap", 0.1}});
+  // The default ASA imitates asking where it is confused (gap 0.1); without the ask imitation
+  // the gap reads 0, so the config's JSON reads back the same.
+  const auto d = TrainConfig::fromJson(nlohmann::json::object());
+  EXPECT_TRUE(d.askImitation);
+  EXPECT_DOUBLE_EQ(d.askImitationGap, 0.1);
+  const auto off = TrainConfig::fromJson({{"ask_imitation", false}});
+  EXPECT_DOUBLE_EQ(off.askImitationGap, 0.0);
+  EXPECT_EQ(TrainConfig::fromJson(off.toJson()).toJson(), off.toJson());
+  const auto c = TrainConfig::fromJson({{"ask_reward", 0.3}, {"policy", "asa"}, {"ask_imitation_gap", 0}});
   EXPECT_TRUE(c.askImitation);
-  EXPECT_DOUBLE_EQ(c.askImitationGap, 0.1);
+  EXPECT_DOUBLE_EQ(c.askImitationGap, 0.0);
   EXPECT_DOUBLE_EQ(c.askReward, 0.3);
   EXPECT_EQ(c.policy, Policy::ASA);
   EXPECT_EQ(TrainConfig::fromJson(c.toJson()).toJson(), c.toJson());

@@ -113,9 +113,12 @@ TrainConfig TrainConfig::fromJson(const nlohmann::json& j, TrainConfig c) {
     else if (k == "max_minutes") number(c.maxMinutes, 0, 1e9);
     else throw InvalidArgument("train config: unknown key '" + k + "'");
   }
-  if (c.askImitationGap > 0 && !c.askImitation) {
-    throw InvalidArgument("train config key 'ask_imitation_gap': labels the ask imitation, so it needs "
-                          "\"ask_imitation\": true");
+  if (!c.askImitation) {
+    if (j.contains("ask_imitation_gap") && c.askImitationGap > 0) {
+      throw InvalidArgument("train config key 'ask_imitation_gap': labels the ask imitation, so it needs "
+                            "\"ask_imitation\": true");
+    }
+    c.askImitationGap = 0;
   }
   return c;
 }

@@ -15,6 +15,10 @@ namespace justask::train {
 /// One row of a results table: the options it ran with and its metrics.
 nlohmann::json resultRow(const EvalOptions& options, double askReward, const navgraph::MetricSummary& s);
 
+/// MC's default epsilons (`experiment mc`, the demo): the paper's 0.1 to 0.5 and, finer below
+/// 0.1, where a base less sure of itself than the paper's asks about twice an episode or less.
+inline constexpr const char* kMcEpsilons = "0.02,0.04,0.06,0.08,0.1,0.15,0.2,0.3,0.4,0.5";
+
 /// The base agent, then MC at every epsilon (noise 0).
 nlohmann::json mcSweep(agent::EnvDropModel& base, const AgentWorld& world, const std::vector<agent::EnvEpisode>& eps,
                        const navgraph::TaskSet& tasks, const std::vector<double>& epsilons, uint64_t seed = 1);

@@ -30,8 +30,10 @@ struct TrainConfig {
   int maxActions = 35;
   double askReward = 0.1;        ///< ASA: r_ask
   bool shaping = true;           ///< ASA: DIS + DEV in the critic target
-  bool askImitation = false;     ///< ASA: also imitate asking where the agent's own move is wrong
-  double askImitationGap = 0;    ///< ASA imitation: > 0 = ask where the top-two gap is below it
+  bool askImitation = true;      ///< ASA: also imitate asking (labels: askImitationGap)
+  /// ASA imitation's label: > 0 = ask where the model's top-two gap is below it (MC's rule);
+  /// 0 = ask where its own greedy move is wrong. Ignored (0) without askImitation.
+  double askImitationGap = 0.1;
   int maxQuestions = 10;
   double noise = 0.0;            ///< oracle noise while training
   bool fineTuneCnn = false;      ///< end to end (AgentWorld::pixels): train the CNN jointly
