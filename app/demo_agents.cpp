@@ -1,6 +1,7 @@
 #include "demo_agents.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -167,9 +168,10 @@ void runDemoAgents(const DemoAgentOptions& o) {
                 r["ne"].get<double>(), r["questions"].get<double>(), 100 * r["ask_percentage"].get<double>());
   };
   row(mc["rows"][0], "base");
-  for (const auto& r : mc["rows"]) {
+  for (const auto& r : mc["rows"]) {  // MC at about 2 questions and at the paper's 0.5
     const double e = r.value("epsilon", -1.0);
-    if (e == 0.04 || e == 0.5) row(r, e == 0.5 ? "MC eps=0.5" : "MC eps=0.04");
+    if (std::fabs(e - 0.04) < 1e-9) row(r, "MC eps=0.04");
+    if (std::fabs(e - 0.5) < 1e-9) row(r, "MC eps=0.5");
   }
   row(as["rows"][0], "ASA");
 
