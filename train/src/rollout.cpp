@@ -68,8 +68,6 @@ bool asGoodAs(const NavGraph& g, int vp, int goal, const navgraph::CandidateList
   return g.distance(cl[size_t(a)].viewpoint->index, goal) <= g.distance(cl[size_t(best)].viewpoint->index, goal) + 1e-6;
 }
 
-// ASA imitation labels of one step: at each row where asking is offered, whether the agent's
-// own greedy action (STOP included; from the step's detached logits) is not as good as `best`.
 // The top-two gap of probabilities p[0..count) (MC's confusion): p_sorted[0] - p_sorted[1].
 template <class T>
 T topTwoGap(const T* p, int count) {
@@ -81,38 +79,41 @@ T topTwoGap(const T* p, int count) {
   return p0 - p1;
 }
 
+// ASA imitation labels of one step, at each row where asking is offered (from the step's
+// detached logits over the moves and STOP): with `gap` > 0, whether the agent is confused (its
+// top-two gap below `gap`); with 0, whether its own greedy action is not as good as `best`.
 struct AskLabels {
   std::vector<int64_t> rows, cols;
-  std::vector<float> wrong;
+  std::vector<float> labels;  ///< 1: ask
   double gap = 0;  ///< > 0: label by the model's confusion instead (RolloutOptions::askImitationGap)
 
   bool add(const float* logitsRow, int r, int askCol, const NavGraph& g, int vp, int goal,
            const navgraph::CandidateList& cl, int best, double successDistance) {
     const int n = int(cl.size()) + 1;  // the moves and STOP; `ask` left out
-    bool w;
+    bool ask;
     if (gap > 0) {
       const float top = *std::max_element(logitsRow, logitsRow + n);
       std::vector<double> p(static_cast<size_t>(n));
       double z = 0;
       for (int k = 0; k < n; ++k) z += (p[size_t(k)] = std::exp(double(logitsRow[k] - top)));
       for (double& v : p) v /= z;
-      w = n >= 2 && topTwoGap(p.data(), n) < gap;
+      ask = n >= 2 && topTwoGap(p.data(), n) < gap;
     } else {
       const int own = int(std::max_element(logitsRow, logitsRow + n) - logitsRow);
-      w = !asGoodAs(g, vp, goal, cl, own, best, successDistance);
+      ask = !asGoodAs(g, vp, goal, cl, own, best, successDistance);
     }
     rows.push_back(r);
     cols.push_back(askCol);
-    wrong.push_back(w ? 1.0f : 0.0f);
-    return w;
+    labels.push_back(ask ? 1.0f : 0.0f);
+    return ask;
   }
 
   // The summed binary cross entropy of p(ask) (`logp`: log-softmax over all actions) against
-  // `wrong`.
+  // `labels`.
   torch::Tensor crossEntropy(const torch::Tensor& logp) {
     if (rows.empty()) return torch::zeros({});
     auto lpAsk = logp.index({torch::tensor(rows), torch::tensor(cols)});
-    auto y = torch::from_blob(wrong.data(), {int64_t(wrong.size())}).clone();
+    auto y = torch::from_blob(labels.data(), {int64_t(labels.size())}).clone();
     auto lpNot = torch::log1p(-lpAsk.exp().clamp_max(1.0 - 1e-6));
     return -(y * lpAsk + (1 - y) * lpNot).sum();
   }
@@ -362,7 +363,7 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
       if (tr < 0) tr = agent::Oracle::shortestAction(world.graphs->at(e.scan), s.vp, e.goal(), cl);
       if (tr < 0) tr = -100;
       teacherMove[size_t(r)] = tr;
-      // ASA imitation: ask exactly where the agent's own greedy move (STOP included) is wrong.
+      // ASA imitation: ask where the label says so (AskLabels); the teacher's move is the answer.
       if (tr >= 0 && askIndex[size_t(r)] >= 0 &&
           askLabels.add(logitsDetached.data_ptr<float>() + int64_t(r) * K, r, askIndex[size_t(r)],
                         world.graphs->at(e.scan), s.vp, e.goal(), cl, tr, o.successDistance)) {
@@ -396,8 +397,8 @@ RolloutResult rollout(agent::EnvDropModel& model, const AgentWorld& world,
         rec.entropy = -(probs * logp.masked_fill(candMask, 0.0)).sum(1);
       }
       if (a2c && o.askImitation) {
-        // Where asking is possible: ask exactly where the agent's own greedy move (STOP
-        // included) is not as good as the shortest-path action (binary cross entropy on p(ask)).
+        // Where asking is possible: the same labels (AskLabels), the shortest-path action as the
+        // best move (binary cross entropy on p(ask)).
         for (int r = 0; r < R; ++r) {
           if (askIndex[size_t(r)] < 0) continue;
           const EnvEpisode& e = *batch[size_t(rows[size_t(r)])];
