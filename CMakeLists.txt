@@ -19,19 +19,27 @@ find_package(Threads REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 # libtorch and ONNX define imported targets used by agent/, train/, bench/ and the tests.
-find_package(Torch REQUIRED)
-find_package(ONNX REQUIRED)
+# Without them (-DJUSTASK_TORCH=OFF) only the modules below agent/ and their tests are built:
+# core, scene, navgraph, tasks, renderer and features need neither.
+option(JUSTASK_TORCH "Build the libtorch modules (agent, train), the benchmarks and the justask program" ON)
+if(JUSTASK_TORCH)
+  find_package(Torch REQUIRED)
+  find_package(ONNX REQUIRED)
+endif()
 
 # Layers, bottom to top (docs/ARCHITECTURE.md): each links only to the ones below it.
 add_subdirectory(core)
 add_subdirectory(scene)
 add_subdirectory(navgraph)
+add_subdirectory(tasks)
 add_subdirectory(renderer)
 add_subdirectory(features)
-add_subdirectory(agent)
-add_subdirectory(train)
-add_subdirectory(bench)
-add_subdirectory(app)
+if(JUSTASK_TORCH)
+  add_subdirectory(agent)
+  add_subdirectory(train)
+  add_subdirectory(bench)
+  add_subdirectory(app)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)

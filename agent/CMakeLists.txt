@@ -3,5 +3,5 @@
 file(GLOB JUSTASK_AGENT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(justask_agent STATIC ${JUSTASK_AGENT_SOURCES})
 target_include_directories(justask_agent PUBLIC include PRIVATE src)
-target_link_libraries(justask_agent PUBLIC justask_features justask_navgraph justask_core ${TORCH_LIBRARIES}
+target_link_libraries(justask_agent PUBLIC justask_features justask_tasks justask_navgraph justask_core ${TORCH_LIBRARIES}
   PRIVATE onnx Threads::Threads)

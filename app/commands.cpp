@@ -8,15 +8,16 @@
 #include "justask/bench/sim_bench.h"
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
-#include "justask/navgraph/baselines.h"
 #include "justask/navgraph/graph_stats.h"
-#include "justask/navgraph/metrics.h"
 #include "justask/navgraph/sim_script.h"
-#include "justask/navgraph/tokenizer.h"
+#include "justask/tasks/baselines.h"
+#include "justask/tasks/metrics.h"
+#include "justask/tasks/tokenizer.h"
 
 namespace justask::app {
 
 using namespace justask::navgraph;
+using namespace justask::tasks;
 
 bool runsTorch(const std::string& name) {
   for (const char* n : {"agent", "bench", "cnn", "demo", "doctor", "experiment", "features", "speaker"}) {

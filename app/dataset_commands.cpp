@@ -1,26 +1,23 @@
-// `justask tasks generate` and `justask dataset generate`.
+// `justask tasks generate|split|augment|sample|filter` and `justask dataset generate`
+// (tasks/task_files.h and tasks/dataset.h do the work).
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <memory>
-#include <set>
 
 #include "commands.h"
 #include "justask/core/error.h"
-#include "justask/core/file_util.h"
-#include "justask/navgraph/dataset.h"
-#include "justask/navgraph/exploration.h"
-#include "justask/navgraph/task_generator.h"
-#include "justask/scene/mesh_io.h"
-#include "justask/scene/ray_caster.h"
+#include "justask/tasks/dataset.h"
+#include "justask/tasks/task_files.h"
 
 namespace justask::app {
 
-using namespace justask::navgraph;
+using namespace justask::tasks;
 
-void addTasksCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand("tasks", "R2R-style tasks");
-  cmd->require_subcommand(1);
+namespace {
+
+void addGenerate(CLI::App* cmd) {
   auto* gen = cmd->add_subcommand("generate", "Sample paths on a scene's graph and write instructions for them");
   auto mesh = std::make_shared<std::string>();
   auto graphFile = std::make_shared<std::string>();
@@ -36,22 +33,13 @@ void addTasksCommand(CLI::App& app) {
   gen->add_option("--first-path-id", *firstId, "path_id of the first task")->capture_default_str();
   gen->add_flag("--y-up", *yUp, "The mesh is y-up (habitat-style GLB)");
   gen->callback([=] {
-    scene::LoadOptions lo;
-    lo.yUp = *yUp;
-    auto sc = scene::loadScene(*mesh, lo);
-    auto graph = NavGraph::loadFile(*graphFile);
-    const scene::RayCaster rays(sc);
-    const auto tasks = generateTasks(*graph, *sc, rays, *opts, *firstId);
-    TaskSet set;
-    size_t instructions = 0;
-    for (const auto& t : tasks) {
-      instructions += t.task.instructions.size();
-      set.add(t.task);
-    }
+    const TaskSet set = generateTaskSet(*mesh, *graphFile, *opts, *firstId, *yUp);
     set.save(*out);
-    std::printf("wrote %zu paths, %zu instructions to %s\n", tasks.size(), instructions, out->c_str());
+    std::printf("wrote %zu paths, %zu instructions to %s\n", set.tasks().size(), set.episodes().size(), out->c_str());
   });
+}
 
+void addSplit(CLI::App* cmd) {
   auto* split = cmd->add_subcommand("split", "Split a new environment's tasks into T_a (explored) and T_b (evaluated)");
   auto in = std::make_shared<std::string>();
   auto kind = std::make_shared<std::string>("disjoint");
@@ -73,88 +61,79 @@ void addTasksCommand(CLI::App& app) {
                 kind->c_str(), tasks.episodes().size(), a.episodes().size(), a.tasks().size(), outA->c_str(),
                 b.episodes().size(), b.tasks().size(), outB->c_str());
   });
+}
 
+void addAugment(CLI::App* cmd) {
   auto* augment = cmd->add_subcommand("augment", "Training tasks from an interaction log: traversed paths with their instructions");
   auto log = std::make_shared<std::string>();
   auto graphs = std::make_shared<std::string>();
-  auto augOut = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
   auto size = std::make_shared<size_t>(0);
   augment->add_option("--log", *log, "Interaction log (JSON lines: `agent eval --log`, or a person's session)")->required();
   augment->add_option("--graphs", *graphs, "Connectivity folder: every step is checked to be an edge");
   augment->add_option("--size", *size, "Keep the first N usable episodes (0 = all)")->capture_default_str();
-  augment->add_option("--out", *augOut, "R2R task file to write")->required();
+  augment->add_option("--out", *out, "R2R task file to write")->required();
   augment->callback([=] {
-    const auto records = readInteractionLog(*log);
-    std::unique_ptr<NavGraphSet> g;
-    if (!graphs->empty()) {
-      std::set<std::string> scans;
-      for (const auto& r : records) scans.insert(r.scan);
-      g = std::make_unique<NavGraphSet>(NavGraphSet::load(*graphs, {scans.begin(), scans.end()}));
-    }
-    const auto tasks = augmentedTasks(records, *size, g.get());
-    if (*size > 0 && tasks.episodes().size() < *size) {
-      throw InvalidArgument("--size " + std::to_string(*size) + ": the log " + *log + " has only " +
-                            std::to_string(tasks.episodes().size()) + " usable episodes");
-    }
-    tasks.save(*augOut);
-    std::printf("%zu of %zu logged episodes -> %s\n", tasks.episodes().size(), records.size(), augOut->c_str());
+    const auto a = augmentedTaskSet(*log, *graphs, *size);
+    a.tasks.save(*out);
+    std::printf("%zu of %zu logged episodes -> %s\n", a.tasks.episodes().size(), a.loggedEpisodes, out->c_str());
   });
+}
 
+void addSample(CLI::App* cmd) {
   auto* sample = cmd->add_subcommand("sample", "Pre-exploration paths: new shortest paths in a new environment's scans");
-  auto sGraphs = std::make_shared<std::string>();
+  auto graphs = std::make_shared<std::string>();
   auto scansFrom = std::make_shared<std::string>();
   auto excludeFiles = std::make_shared<std::vector<std::string>>();
-  auto sOut = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
   auto so = std::make_shared<PathSampleOptions>();
-  sample->add_option("--graphs", *sGraphs, "Connectivity folder")->required();
+  sample->add_option("--graphs", *graphs, "Connectivity folder")->required();
   sample->add_option("--scans-from", *scansFrom, "R2R task file whose scans are the new environment")->required();
   sample->add_option("--exclude", *excludeFiles, "R2R task files whose paths are never sampled (the evaluation tasks)");
   sample->add_option("--count", so->count, "Paths to sample, taken from the scans in turn")->required();
   sample->add_option("--seed", so->seed, "Seed")->capture_default_str();
-  sample->add_option("--out", *sOut, "R2R task file to write (no instructions: `speaker describe` adds them)")->required();
+  sample->add_option("--out", *out, "R2R task file to write (no instructions: `speaker describe` adds them)")->required();
   sample->callback([=] {
-    const std::vector<std::string> scans = TaskSet::load(*scansFrom).scans();
-    const auto graphs = NavGraphSet::load(*sGraphs, scans);
-    TaskSet excluded;
-    for (const auto& f : *excludeFiles) {
-      const TaskSet ex = TaskSet::load(f, &graphs);
-      for (const auto& t : ex.tasks()) excluded.add(t);
-    }
-    const auto paths = samplePaths(graphs, scans, *so, excluded);
-    paths.save(*sOut);
-    std::printf("%zu paths in %zu scans (none of the %zu excluded) -> %s\n", paths.tasks().size(), scans.size(),
-                excluded.tasks().size(), sOut->c_str());
+    const auto s = sampledTaskSet(*graphs, *scansFrom, *excludeFiles, *so);
+    s.paths.save(*out);
+    std::printf("%zu paths in %zu scans (none of the %zu excluded) -> %s\n", s.paths.tasks().size(), s.scans,
+                s.excluded, out->c_str());
   });
+}
 
+void addFilter(CLI::App* cmd) {
   auto* filter = cmd->add_subcommand("filter", "Split a task file by scan (hold out houses as a new environment)");
-  auto fIn = std::make_shared<std::string>();
-  auto fScans = std::make_shared<std::vector<std::string>>();
-  auto fOut = std::make_shared<std::string>();
-  auto fRest = std::make_shared<std::string>();
-  filter->add_option("--tasks", *fIn, "R2R task file")->required();
-  filter->add_option("--scans", *fScans, "Scans to take (comma-separated)")->required()->delimiter(',');
-  filter->add_option("--out", *fOut, "R2R task file of the tasks in those scans")->required();
-  filter->add_option("--rest", *fRest, "R2R task file of the other tasks");
+  auto in = std::make_shared<std::string>();
+  auto scans = std::make_shared<std::vector<std::string>>();
+  auto out = std::make_shared<std::string>();
+  auto rest = std::make_shared<std::string>();
+  filter->add_option("--tasks", *in, "R2R task file")->required();
+  filter->add_option("--scans", *scans, "Scans to take (comma-separated)")->required()->delimiter(',');
+  filter->add_option("--out", *out, "R2R task file of the tasks in those scans")->required();
+  filter->add_option("--rest", *rest, "R2R task file of the other tasks");
   filter->callback([=] {
-    const auto tasks = TaskSet::load(*fIn);
-    const std::set<std::string> take(fScans->begin(), fScans->end());
-    std::set<std::string> present;
-    TaskSet in, rest;
-    for (const auto& t : tasks.tasks()) {
-      present.insert(t.scan);
-      (take.count(t.scan) ? in : rest).add(t);
-    }
+    const auto f = filterByScans(TaskSet::load(*in), *in, *scans);
     std::string missing;
-    for (const auto& s : take) {
-      if (!present.count(s)) missing += (missing.empty() ? "" : ", ") + s;
-    }
-    if (in.tasks().empty()) throw InvalidArgument("--scans: no task of " + *fIn + " is in scans " + missing);
-    if (!missing.empty()) std::fprintf(stderr, "note: no task of %s in scans %s\n", fIn->c_str(), missing.c_str());
-    in.save(*fOut);
-    if (!fRest->empty()) rest.save(*fRest);
-    std::printf("%zu episodes in %zu scans -> %s; %zu others%s%s\n", in.episodes().size(), take.size(), fOut->c_str(),
-                rest.episodes().size(), fRest->empty() ? "" : " -> ", fRest->c_str());
+    for (const auto& s : f.missing) missing += (missing.empty() ? "" : ", ") + s;
+    if (!missing.empty()) std::fprintf(stderr, "note: no task of %s in scans %s\n", in->c_str(), missing.c_str());
+    f.in.save(*out);
+    if (!rest->empty()) f.rest.save(*rest);
+    std::printf("%zu episodes in %zu scans -> %s; %zu others%s%s\n", f.in.episodes().size(),
+                f.in.scans().size() + f.missing.size(), out->c_str(), f.rest.episodes().size(),
+                rest->empty() ? "" : " -> ", rest->c_str());
   });
+}
+
+}  // namespace
+
+void addTasksCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("tasks", "R2R-style tasks");
+  cmd->require_subcommand(1);
+  addGenerate(cmd);
+  addSplit(cmd);
+  addAugment(cmd);
+  addSample(cmd);
+  addFilter(cmd);
 }
 
 void addDatasetCommand(CLI::App& app) {

@@ -6,10 +6,10 @@
 #include <array>
 #include <cstdio>
 #include <memory>
-#include <sstream>
 
 #include "commands.h"
 #include "justask/core/error.h"
+#include "justask/core/string_util.h"
 #include "justask/core/timer.h"
 #include "justask/features/feature_store.h"
 #include "justask/features/precompute.h"
@@ -26,18 +26,8 @@ struct FeaturesArgs {
   float scale = -1;
 };
 
-std::vector<std::string> splitCommas(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
-}
-
 std::array<float, 3> parseTriple(const std::string& s, const char* option) {
-  const auto parts = splitCommas(s);
+  const auto parts = splitList(s);
   std::array<float, 3> v{};
   if (parts.size() != 3) throw InvalidArgument(std::string(option) + " takes three comma-separated numbers, got '" + s + "'");
   for (size_t i = 0; i < 3; ++i) {
@@ -52,35 +42,33 @@ std::array<float, 3> parseTriple(const std::string& s, const char* option) {
   return v;
 }
 
-void runFeatures(FeaturesArgs& a) {
+/// The precompute's options from the flags: scans or splits, renderer, precision, and the
+/// preprocessing given here over the model's sidecar JSON (or the defaults).
+features::PrecomputeOptions precomputeOptions(const FeaturesArgs& a) {
   features::PrecomputeOptions o = a.o;
   if (o.dataset.empty() || o.out.empty()) throw InvalidArgument("features: give --dataset and --out (or a subcommand: convert)");
   if (!a.scans.empty() && !a.split.empty()) throw InvalidArgument("features: give --scans or --split, not both");
-  if (!a.scans.empty()) o.scans = splitCommas(a.scans);
-  if (!a.split.empty()) {
-    for (const auto& s : splitCommas(a.split)) {
-      for (const auto& scan : features::datasetSplitScans(o.dataset, s)) {
-        if (std::find(o.scans.begin(), o.scans.end(), scan) == o.scans.end()) o.scans.push_back(scan);
-      }
-    }
-  }
+  if (!a.scans.empty()) o.scans = splitList(a.scans);
+  if (!a.split.empty()) o.scans = features::datasetSplitScans(o.dataset, splitList(a.split));
   o.backend = renderer::parseBackend(a.backend);
   o.precision = a.half ? features::Precision::Float16 : features::Precision::Float32;
-  // Preprocessing: the model's sidecar JSON (or the defaults), then what was given here.
   const bool anyPre = a.resize >= 0 || a.crop >= 0 || a.bgr || a.rgb || !a.mean.empty() || !a.std.empty() || a.scale >= 0;
   if (a.bgr && a.rgb) throw InvalidArgument("features: give --bgr or --rgb, not both");
-  if (anyPre) {
-    const std::string model = o.model.empty() ? features::defaultCnnPath() : o.model;
-    features::Preprocess p = features::modelExtractorOptions(model).pre;
-    if (a.resize >= 0) p.resize = a.resize;
-    if (a.crop >= 0) p.crop = a.crop;
-    if (a.bgr) p.bgr = true;
-    if (a.rgb) p.bgr = false;
-    if (!a.mean.empty()) p.mean = parseTriple(a.mean, "--mean");
-    if (!a.std.empty()) p.std = parseTriple(a.std, "--std");
-    if (a.scale >= 0) p.scale = a.scale;
-    o.pre = p;
-  }
+  if (!anyPre) return o;
+  features::Preprocess p = features::modelExtractorOptions(o.model.empty() ? features::defaultCnnPath() : o.model).pre;
+  if (a.resize >= 0) p.resize = a.resize;
+  if (a.crop >= 0) p.crop = a.crop;
+  if (a.bgr) p.bgr = true;
+  if (a.rgb) p.bgr = false;
+  if (!a.mean.empty()) p.mean = parseTriple(a.mean, "--mean");
+  if (!a.std.empty()) p.std = parseTriple(a.std, "--std");
+  if (a.scale >= 0) p.scale = a.scale;
+  o.pre = p;
+  return o;
+}
+
+void runFeatures(const FeaturesArgs& a) {
+  const features::PrecomputeOptions o = precomputeOptions(a);
   const features::PrecomputeResult r = features::precomputeFeatures(o);
   if (r.alreadyDone) {
     std::printf("%s is there, made with this model and these settings: nothing to do (remove it to recompute)\n", o.out.c_str());
@@ -98,6 +86,24 @@ void runFeatures(FeaturesArgs& a) {
                 r.renderSeconds, r.rendererDescription.c_str(), r.cnnSeconds);
   }
   std::printf("; model %s\n", r.model.c_str());
+}
+
+CLI::App* addConvert(CLI::App* cmd) {
+  auto* conv = cmd->add_subcommand("convert", "Convert a feature store: .tsv <-> .h5 / .hdf5");
+  auto in = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto half = std::make_shared<bool>(false);
+  conv->add_option("--in", *in, "Store to read (.tsv, .h5, .hdf5)")->required();
+  conv->add_option("--out", *out, "Store to write (.tsv, .h5, .hdf5)")->required();
+  conv->add_flag("--float16", *half, "HDF5 output in float16");
+  conv->callback([=] {
+    Stopwatch clock;
+    const features::FeatureStore store = features::loadFeatureStore(*in);
+    features::saveFeatureStore(store, *out, *half ? features::Precision::Float16 : features::Precision::Float32);
+    std::printf("converted %zu viewpoints x 36 x %d from %s to %s in %.1f s\n", store.size(), store.dim(),
+                in->c_str(), out->c_str(), clock.seconds());
+  });
+  return conv;
 }
 
 }  // namespace
@@ -134,20 +140,7 @@ void addFeaturesCommand(CLI::App& app) {
   // For tests: stop after N new viewpoints, leaving the work log as a killed run would.
   cmd->add_option("--stop-after", a->o.stopAfter)->group("");
 
-  auto* conv = cmd->add_subcommand("convert", "Convert a feature store: .tsv <-> .h5 / .hdf5");
-  auto in = std::make_shared<std::string>();
-  auto out = std::make_shared<std::string>();
-  auto half = std::make_shared<bool>(false);
-  conv->add_option("--in", *in, "Store to read (.tsv, .h5, .hdf5)")->required();
-  conv->add_option("--out", *out, "Store to write (.tsv, .h5, .hdf5)")->required();
-  conv->add_flag("--float16", *half, "HDF5 output in float16");
-  conv->callback([=] {
-    Stopwatch clock;
-    const features::FeatureStore store = features::loadFeatureStore(*in);
-    features::saveFeatureStore(store, *out, *half ? features::Precision::Float16 : features::Precision::Float32);
-    std::printf("converted %zu viewpoints x 36 x %d from %s to %s in %.1f s\n", store.size(), store.dim(),
-                in->c_str(), out->c_str(), clock.seconds());
-  });
+  auto* conv = addConvert(cmd);
   cmd->callback([a, conv] {
     // `features convert` has its own callback; this one computes features.
     if (!conv->parsed()) runFeatures(*a);

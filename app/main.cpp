@@ -9,17 +9,9 @@
 #include "justask/core/blas_kernels.h"
 #include "justask/core/error.h"
 
-int main(int argc, char** argv) {
-  try {
-    // May re-execute this program once (blas_kernels.h): with the AVX-512 BLAS kernels, and for
-    // the commands that run torch with its idle threads waiting passively.
-    justask::selectThreadingAndBlas(argv, argc > 1 && justask::app::runsTorch(argv[1]));
-  } catch (const justask::Error& e) {
-    std::cerr << "justask: error: " << e.what() << "\n";
-    return 1;
-  }
-  CLI::App app{"justask: an offline simulator and asking agents for vision-and-language navigation"};
-  app.require_subcommand(1);
+namespace {
+
+void addCommands(CLI::App& app) {
   justask::app::addSimCommand(app);
   justask::app::addEvalCommand(app);
   justask::app::addBaselineCommand(app);
@@ -38,6 +30,22 @@ int main(int argc, char** argv) {
   justask::app::addSpeakerCommand(app);
   justask::app::addReportCommand(app);
   justask::app::addDemoCommand(app);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    // May re-execute this program once (blas_kernels.h): with the AVX-512 BLAS kernels, and for
+    // the commands that run torch with its idle threads waiting passively.
+    justask::selectThreadingAndBlas(argv, argc > 1 && justask::app::runsTorch(argv[1]));
+  } catch (const justask::Error& e) {
+    std::cerr << "justask: error: " << e.what() << "\n";
+    return 1;
+  }
+  CLI::App app{"justask: an offline simulator and asking agents for vision-and-language navigation"};
+  app.require_subcommand(1);
+  addCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

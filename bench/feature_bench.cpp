@@ -13,7 +13,7 @@
 #include "justask/core/timer.h"
 #include "justask/features/extractor.h"
 #include "justask/features/precompute.h"
-#include "justask/navgraph/dataset.h"
+#include "justask/tasks/dataset.h"
 
 namespace justask::bench {
 
@@ -102,14 +102,14 @@ BenchReport runFeatureBench(const FeatureBenchOptions& o) {
   // End to end: `justask features` on the first scan of a dataset, render + CNN overlapped.
   std::string dataset = o.dataset;
   if (dataset.empty()) {
-    navgraph::DatasetOptions d;
+    tasks::DatasetOptions d;
     d.out = dataset = joinPath(tmp, "dataset");
     d.trainHouses = 1;
     d.unseenHouses = 2;
     d.pathsPerHouse = 2;
     d.seed = o.seed;
     d.progress = false;
-    navgraph::generateDataset(d);
+    tasks::generateDataset(d);
   }
   r.setting("end-to-end dataset", o.dataset.empty() ? "3 generated procedural houses (seed " + std::to_string(o.seed) + ")" : dataset);
   const std::string scan = features::datasetSplitScans(dataset, "train").at(0);

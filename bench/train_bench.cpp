@@ -9,11 +9,11 @@
 #include <sstream>
 
 #include "justask/agent/nav_env.h"
-#include "justask/core/error.h"
 #include "justask/core/blas_kernels.h"
+#include "justask/core/error.h"
 #include "justask/features/feature_store.h"
-#include "justask/navgraph/r2r_tasks.h"
-#include "justask/navgraph/tokenizer.h"
+#include "justask/tasks/r2r_tasks.h"
+#include "justask/tasks/tokenizer.h"
 #include "justask/train/train_bench.h"
 
 namespace justask::bench {
@@ -48,10 +48,10 @@ TrainBenchRow parseRow(const std::string& line) {
 }
 
 TrainBenchRow runTrainBenchOne(const TrainBenchOptions& o, int dim) {
-  const auto all = navgraph::TaskSet::load(o.tasks);
+  const auto all = tasks::TaskSet::load(o.tasks);
   // The episodes of the first `scans` scans.
   std::set<std::string> scans;
-  navgraph::TaskSet tasks;
+  tasks::TaskSet tasks;
   for (const auto& t : all.tasks()) {
     if (!scans.count(t.scan) && int(scans.size()) >= o.scans) continue;
     scans.insert(t.scan);
@@ -59,7 +59,7 @@ TrainBenchRow runTrainBenchOne(const TrainBenchOptions& o, int dim) {
   }
   auto graphs = std::make_shared<const navgraph::NavGraphSet>(
       navgraph::NavGraphSet::load(o.graphs, {scans.begin(), scans.end()}));
-  const auto vocab = navgraph::Vocab::load(o.vocab);
+  const auto vocab = tasks::Vocab::load(o.vocab);
   auto store = std::make_shared<features::FeatureStore>();
   if (dim > 0) {
     std::mt19937 rng(uint32_t(o.seed));

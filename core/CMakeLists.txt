@@ -4,6 +4,7 @@ add_library(justask_core STATIC
   src/bench_table.cpp
   src/progress.cpp
   src/json_util.cpp
+  src/string_util.cpp
   src/blas_kernels.cpp
 )
 target_include_directories(justask_core PUBLIC include)

@@ -3,20 +3,10 @@ add_library(justask_navgraph STATIC
   src/navigable.cpp
   src/simulator.cpp
   src/candidates.cpp
-  src/r2r_tasks.cpp
-  src/tokenizer.cpp
-  src/trajectory.cpp
-  src/metrics.cpp
   src/teacher.cpp
-  src/baselines.cpp
   src/sim_script.cpp
   src/graph_stats.cpp
   src/graph_builder.cpp
-  src/task_generator.cpp
-  src/dataset.cpp
-  src/exploration.cpp
-  src/bleu.cpp
-  src/path_sampling.cpp
 )
 target_include_directories(justask_navgraph PUBLIC include)
 target_link_libraries(justask_navgraph PUBLIC justask_scene justask_core)

@@ -16,5 +16,5 @@ add_library(justask_renderer STATIC
 )
 target_include_directories(justask_renderer PUBLIC include PRIVATE src)
 target_link_libraries(justask_renderer
-  PUBLIC justask_navgraph justask_scene justask_core
+  PUBLIC justask_scene justask_core
   PRIVATE PkgConfig::OSMESA PkgConfig::EGL opencv_core opencv_imgproc opencv_imgcodecs Threads::Threads)

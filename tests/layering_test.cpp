@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <sstream>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -19,9 +20,8 @@ namespace {
 // Module folders, bottom to top. bench and app are both top level: bench may include
 // anything below app, app may include bench.
 const std::vector<std::string>& modules() {
-  static const std::vector<std::string> kModules = {"core",     "scene", "navgraph",
-                                                    "renderer", "features", "agent",
-                                                    "train",    "bench", "app"};
+  static const std::vector<std::string> kModules = {"core",     "scene",    "navgraph", "tasks", "renderer",
+                                                    "features", "agent",    "train",    "bench", "app"};
   return kModules;
 }
 
@@ -30,6 +30,14 @@ int layerOf(const std::string& module) {
   const auto& m = modules();
   const auto it = std::find(m.begin(), m.end(), module);
   return it == m.end() ? -1 : int(it - m.begin());
+}
+
+// Whether `module` may include the headers of the lower module `other`. Every lower module,
+// except that the renderer stands on the scene alone: it knows neither graphs nor tasks
+// (callers hand it plain positions and labels), and navgraph knows no tasks.
+bool mayInclude(const std::string& module, const std::string& other) {
+  if (module == "renderer" && (other == "navgraph" || other == "tasks")) return false;
+  return layerOf(other) <= layerOf(module);
 }
 
 bool isSourceFile(const fs::path& p) {
@@ -97,6 +105,8 @@ std::vector<std::string> findUpwardIncludes(const std::string& root) {
         const int otherLayer = layerOf(other);
         if (otherLayer > layer) {
           findings.push_back(where + "justask/" + other + " (layer above " + module + ")");
+        } else if (otherLayer >= 0 && !mayInclude(module, other)) {
+          findings.push_back(where + "justask/" + other + " (" + module + " does not depend on " + other + ")");
         }
         continue;
       }
@@ -106,6 +116,92 @@ std::vector<std::string> findUpwardIncludes(const std::string& root) {
         findings.push_back(where + quoted + " (" + why + ", not in " + module + "/)");
       }
     }
+  }
+  return findings;
+}
+
+// Source text with comments and string / character literals blanked (newlines kept), so that
+// braces are counted only where they are code.
+std::string codeOnly(const std::string& src) {
+  std::string out = src;
+  enum { Code, Line, Block, Str, Chr } st = Code;
+  for (size_t i = 0; i < out.size(); ++i) {
+    const char c = out[i], n = i + 1 < out.size() ? out[i + 1] : '\0';
+    switch (st) {
+      case Code:
+        if (c == '/' && n == '/') st = Line;
+        else if (c == '/' && n == '*') st = Block;
+        else if (c == '"') st = Str;
+        else if (c == '\'') st = Chr;
+        else continue;
+        if (st == Line || st == Block) out[i] = ' ';
+        continue;
+      case Line:
+        if (c == '\n') st = Code;
+        else out[i] = ' ';
+        continue;
+      case Block:
+        if (c == '*' && n == '/') out[i] = out[i + 1] = ' ', ++i, st = Code;
+        else if (c != '\n') out[i] = ' ';
+        continue;
+      case Str:
+      case Chr:
+        if (c == '\\') out[i] = ' ', out[i + 1] = out[i + 1] == '\n' ? '\n' : ' ', ++i;
+        else if ((st == Str && c == '"') || (st == Chr && c == '\'')) st = Code;
+        else if (c != '\n') out[i] = ' ';
+        continue;
+    }
+  }
+  return out;
+}
+
+// Functions (and member functions) defined in `file` whose body spans more than `maxLines`
+// lines, as "file:line: function of N lines". A body is a brace block whose head ends with a
+// parameter list (and qualifiers); lambdas and blocks inside it count as its lines.
+std::vector<std::string> longFunctions(const fs::path& file, const std::string& shown, int maxLines) {
+  static const std::regex kFunctionHead(R"(\)\s*(const|override|final|noexcept|mutable|\s)*(->\s*[\w:<>, ]+)?\s*$)");
+  std::ifstream in(file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string code = codeOnly(ss.str());
+  std::vector<std::string> findings;
+  struct Open {
+    bool function;
+    int line;
+  };
+  std::vector<Open> stack;
+  int line = 1, functionDepth = 0;
+  size_t headStart = 0;
+  for (size_t i = 0; i < code.size(); ++i) {
+    const char c = code[i];
+    if (c == '\n') ++line;
+    if (c == ';' || c == '}') headStart = i + 1;
+    if (c == '{') {
+      const bool fn = functionDepth == 0 && std::regex_search(code.substr(headStart, i - headStart), kFunctionHead);
+      stack.push_back({fn, line});
+      if (fn || functionDepth > 0) ++functionDepth;
+      headStart = i + 1;
+    } else if (c == '}' && !stack.empty()) {
+      const Open o = stack.back();
+      stack.pop_back();
+      if (functionDepth > 0) --functionDepth;
+      const int n = line - o.line + 1;
+      if (o.function && n > maxLines) {
+        findings.push_back(shown + ":" + std::to_string(o.line) + ": function of " + std::to_string(n) + " lines");
+      }
+    }
+  }
+  return findings;
+}
+
+// app/ holds only flag parsing and calls into the libraries: no function there is longer
+// than `maxLines` (the work a command does is a library function with its own tests).
+std::vector<std::string> longAppFunctions(const std::string& root, int maxLines) {
+  std::vector<std::string> findings;
+  for (const fs::path& file : moduleSourceFiles(root)) {
+    const fs::path rel = fs::relative(file, root);
+    if (rel.begin()->string() != "app") continue;
+    for (auto& f : longFunctions(file, rel.generic_string(), maxLines)) findings.push_back(std::move(f));
   }
   return findings;
 }
@@ -155,8 +251,10 @@ void writeCleanTree(FakeTree& t) {
           "#pragma once\n#include \"justask/scene/s.h\"\n#include <justask/core/a.h>\n");
   t.write("renderer/src/gl.cpp",
           "#include <GL/osmesa.h>\n#include <EGL/egl.h>\n#include <GLES3/gl3.h>\n"
-          "#include <embree3/rtcore.h>\n#include \"justask/navgraph/g.h\"\n");
-  t.write("features/src/f.cc", "#include \"justask/renderer/r.h\"\n#include <opencv2/dnn.hpp>\n");
+          "#include <embree3/rtcore.h>\n#include \"justask/scene/s.h\"\n");
+  t.write("tasks/src/t.cpp", "#include \"justask/navgraph/g.h\"\n#include \"justask/tasks/t.h\"\n");
+  t.write("features/src/f.cc", "#include \"justask/renderer/r.h\"\n#include \"justask/tasks/t.h\"\n"
+                               "#include <opencv2/dnn.hpp>\n");
   t.write("agent/src/model.cpp", "#include <torch/nn.h>\n#include <ATen/ATen.h>\n"
                                  "#include \"justask/features/f.h\"\n");
   t.write("train/src/loop.cpp", "#include <torch/torch.h>\n#include \"justask/agent/model.h\"\n");
@@ -210,10 +308,24 @@ TEST(Layering, FakeTreeWithViolationsIsReported) {
 TEST(Layering, NavgraphIncludingRendererIsUpward) {
   FakeTree t;
   t.write("navgraph/src/v.cpp", "#include \"justask/renderer/panorama.h\"\n");
-  t.write("renderer/src/p.cpp", "#include \"justask/navgraph/nav_graph.h\"\n");
+  t.write("navgraph/src/w.cpp", "#include \"justask/tasks/r2r_tasks.h\"\n");
+  t.write("tasks/src/m.cpp", "#include \"justask/navgraph/nav_graph.h\"\n");
   const auto findings = findUpwardIncludes(t.root());
-  ASSERT_EQ(findings.size(), 1u) << joinLines(findings);
+  ASSERT_EQ(findings.size(), 2u) << joinLines(findings);
   EXPECT_EQ(findings[0], "navgraph/src/v.cpp:1: includes justask/renderer (layer above navgraph)");
+  EXPECT_EQ(findings[1], "navgraph/src/w.cpp:1: includes justask/tasks (layer above navgraph)");
+}
+
+// The renderer stands on the scene alone: graphs and tasks are not its business, although
+// both modules sit below it.
+TEST(Layering, RendererIncludingNavgraphOrTasksIsReported) {
+  FakeTree t;
+  t.write("renderer/src/p.cpp", "#include \"justask/navgraph/nav_graph.h\"\n#include \"justask/scene/scene.h\"\n");
+  t.write("renderer/include/justask/renderer/q.h", "#pragma once\n#include \"justask/tasks/r2r_tasks.h\"\n");
+  const auto findings = findUpwardIncludes(t.root());
+  ASSERT_EQ(findings.size(), 2u) << joinLines(findings);
+  EXPECT_EQ(findings[0], "renderer/include/justask/renderer/q.h:2: includes justask/tasks (renderer does not depend on tasks)");
+  EXPECT_EQ(findings[1], "renderer/src/p.cpp:1: includes justask/navgraph (renderer does not depend on navgraph)");
 }
 
 TEST(Layering, RealTreeHasNoUpwardIncludes) {
@@ -222,5 +334,29 @@ TEST(Layering, RealTreeHasNoUpwardIncludes) {
   ASSERT_GE(moduleSourceFiles(root).size(), 20u) << "no sources found under " << root;
   const auto findings = findUpwardIncludes(root);
   EXPECT_TRUE(findings.empty()) << findings.size() << " layering violation(s) under " << root << ":\n"
+                                << joinLines(findings);
+}
+
+TEST(Layering, LongFunctionsAreFoundInAppOnly) {
+  FakeTree t;
+  std::string body;
+  for (int i = 0; i < 41; ++i) body += "  x += " + std::to_string(i) + ";\n";
+  // 43 lines from the opening to the closing brace; braces in strings and comments ignored.
+  t.write("app/long.cpp", "namespace justask::app {\nstruct A {\n  int f(int x) const {\n" + body +
+                              "  }\n};\nvoid g() {\n  auto s = \"{{{\";  // }}}\n  /* { */\n}\n}\n");
+  t.write("app/short.cpp", "void h(CLI::App& app) {\n  app.callback([] {\n    run();\n  });\n}\n"
+                               "static const int k[] = {\n" + body + "};\n");
+  t.write("train/src/long.cpp", "void g() {\n" + body + "}\n");
+  const auto findings = longAppFunctions(t.root(), 40);
+  ASSERT_EQ(findings.size(), 1u) << joinLines(findings);
+  EXPECT_EQ(findings[0], "app/long.cpp:3: function of 43 lines");
+  EXPECT_TRUE(longAppFunctions(t.root(), 43).empty());
+}
+
+TEST(Layering, AppHoldsOnlyFlagParsingAndCalls) {
+  const std::string root = JUSTASK_SOURCE_DIR;
+  const auto findings = longAppFunctions(root, 40);
+  EXPECT_TRUE(findings.empty()) << "app/ parses flags and calls one library function per command; move the work "
+                                   "into a library (with its tests):\n"
                                 << joinLines(findings);
 }

@@ -65,3 +65,11 @@ struct EnvGuard {
       GTEST_SKIP() << "shared data not found at " << ::justask::testing::sharedData()   \
                    << " (real-data test skipped)";                                      \
   } while (0)
+
+/// Skips the test, visibly, when this build has no `justask` program (configured with
+/// -DJUSTASK_TORCH=OFF: the libraries below agent/ alone).
+#define JUSTASK_REQUIRE_PROGRAM()                                                          \
+  do {                                                                                     \
+    if (std::string(JUSTASK_BINARY).empty())                                               \
+      GTEST_SKIP() << "the justask program is not built (configured with -DJUSTASK_TORCH=OFF)"; \
+  } while (0)

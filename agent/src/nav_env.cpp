@@ -11,8 +11,8 @@ namespace justask::agent {
 using navgraph::CandidateList;
 using navgraph::NavGraph;
 
-std::vector<EnvEpisode> prepareEpisodes(const navgraph::TaskSet& tasks, const navgraph::NavGraphSet& graphs,
-                                        const navgraph::Vocab& vocab, int maxLength) {
+std::vector<EnvEpisode> prepareEpisodes(const tasks::TaskSet& tasks, const navgraph::NavGraphSet& graphs,
+                                        const tasks::Vocab& vocab, int maxLength) {
   std::vector<EnvEpisode> out;
   out.reserve(tasks.episodes().size());
   for (const auto& e : tasks.episodes()) {
@@ -26,7 +26,7 @@ std::vector<EnvEpisode> prepareEpisodes(const navgraph::TaskSet& tasks, const na
     const NavGraph& g = graphs.at(ep.scan);
     for (const auto& id : t.path) ep.path.push_back(g.index(id));
     ep.heading = t.heading;
-    const auto ids = navgraph::encodeSentence(vocab, tasks.instruction(e), maxLength);
+    const auto ids = tasks::encodeSentence(vocab, tasks.instruction(e), maxLength);
     ep.tokens.assign(ids.begin(), ids.end());
     ep.length = 0;
     while (ep.length < int(ids.size()) && ids[size_t(ep.length)] != vocab.padIndex()) ++ep.length;

@@ -335,6 +335,16 @@ std::vector<std::string> datasetSplitScans(const std::string& dataset, const std
   return scans;
 }
 
+std::vector<std::string> datasetSplitScans(const std::string& dataset, const std::vector<std::string>& splits) {
+  std::vector<std::string> scans;
+  for (const auto& split : splits) {
+    for (const auto& scan : datasetSplitScans(dataset, split)) {
+      if (std::find(scans.begin(), scans.end(), scan) == scans.end()) scans.push_back(scan);
+    }
+  }
+  return scans;
+}
+
 std::string workLogPath(const std::string& out) { return out + ".worklog"; }
 std::string fingerprintPath(const std::string& out) { return out + ".fingerprint"; }
 

@@ -221,13 +221,4 @@ ImageRGB makeSnapshot(Renderer& renderer, std::shared_ptr<const scene::Scene> sc
   return out;
 }
 
-std::vector<SnapshotCandidate> snapshotCandidates(const std::vector<navgraph::NavigableLocation>& navigable) {
-  std::vector<SnapshotCandidate> out;
-  for (size_t k = 1; k < navigable.size(); ++k) {
-    const navgraph::Viewpoint& v = *navigable[k].viewpoint;
-    out.push_back({int(k), v.position.x, v.position.y, v.floorHeight(), v.id});
-  }
-  return out;
-}
-
 }  // namespace justask::renderer

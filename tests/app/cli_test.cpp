@@ -6,7 +6,7 @@
 #include "justask/core/blas_kernels.h"
 #include "justask/core/file_util.h"
 #include "justask/features/feature_store.h"
-#include "justask/navgraph/exploration.h"
+#include "justask/tasks/exploration.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -393,7 +393,7 @@ TEST_F(Cli, DemoRunsAndShortestSucceeds) {
   // The interaction log: every question has its snapshot, and the log feeds `tasks augment`
   // and `tasks split` works on the unseen tasks (human-guided exploration's data).
   const fs::path log = fs::path(out) / "snapshots" / "interactions.jsonl";
-  const auto records = justask::navgraph::readInteractionLog(log.string());
+  const auto records = justask::tasks::readInteractionLog(log.string());
   ASSERT_FALSE(records.empty());
   size_t questions = 0;
   for (const auto& rec : records) {
@@ -407,7 +407,7 @@ TEST_F(Cli, DemoRunsAndShortestSucceeds) {
   const std::string aug = (dir_ / "aug.json").string();
   RunResult a = run({"tasks", "augment", "--log", log.string(), "--graphs", out + "/dataset/connectivity", "--out", aug});
   ASSERT_EQ(a.code, 0) << a.describe();
-  EXPECT_FALSE(justask::navgraph::TaskSet::load(aug).tasks().empty());
+  EXPECT_FALSE(justask::tasks::TaskSet::load(aug).tasks().empty());
   a = run({"tasks", "split", "--tasks", out + "/dataset/tasks/R2R_val_unseen.json", "--out-a", (dir_ / "ta.json").string(),
            "--out-b", (dir_ / "tb.json").string()});
   ASSERT_EQ(a.code, 0) << a.describe();
@@ -421,8 +421,8 @@ TEST_F(Cli, DemoRunsAndShortestSucceeds) {
   a = run({"tasks", "sample", "--graphs", conn, "--scans-from", (dir_ / "tb.json").string(), "--exclude",
            (dir_ / "ta.json").string(), (dir_ / "tb.json").string(), "--count", "10", "--out", pre});
   ASSERT_EQ(a.code, 0) << a.describe();
-  const auto unseen = justask::navgraph::TaskSet::load(out + "/dataset/tasks/R2R_val_unseen.json");
-  const auto sampled = justask::navgraph::TaskSet::load(pre);
+  const auto unseen = justask::tasks::TaskSet::load(out + "/dataset/tasks/R2R_val_unseen.json");
+  const auto sampled = justask::tasks::TaskSet::load(pre);
   ASSERT_EQ(sampled.tasks().size(), 10u);
   for (const auto& p : sampled.tasks()) {
     for (const auto& t : unseen.tasks()) {
@@ -434,8 +434,8 @@ TEST_F(Cli, DemoRunsAndShortestSucceeds) {
   a = run({"tasks", "filter", "--tasks", out + "/dataset/tasks/R2R_val_unseen.json", "--scans", scan, "--out",
            (dir_ / "in.json").string(), "--rest", (dir_ / "rest.json").string()});
   ASSERT_EQ(a.code, 0) << a.describe();
-  const auto in = justask::navgraph::TaskSet::load((dir_ / "in.json").string());
-  const auto rest = justask::navgraph::TaskSet::load((dir_ / "rest.json").string());
+  const auto in = justask::tasks::TaskSet::load((dir_ / "in.json").string());
+  const auto rest = justask::tasks::TaskSet::load((dir_ / "rest.json").string());
   EXPECT_EQ(in.episodes().size() + rest.episodes().size(), unseen.episodes().size());
   for (const auto& t : in.tasks()) EXPECT_EQ(t.scan, scan);
   for (const auto& t : rest.tasks()) EXPECT_NE(t.scan, scan);

@@ -19,7 +19,7 @@
 
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
-#include "justask/navgraph/dataset.h"
+#include "justask/tasks/dataset.h"
 #include "test_util.h"
 
 namespace {
@@ -70,13 +70,13 @@ const Fixture& fixture() {
     }
     // Preprocessing of the tiny model, as a sidecar: resize the shorter side to 32, crop 32.
     std::ofstream(r.dir + "/tiny.json") << R"({"preprocess": {"resize": 32, "crop": 32}})";
-    justask::navgraph::DatasetOptions o;
+    justask::tasks::DatasetOptions o;
     o.out = r.dataset = r.dir + "/dataset";
     o.trainHouses = 2;
     o.unseenHouses = 2;
     o.pathsPerHouse = 2;
     o.progress = false;
-    justask::navgraph::generateDataset(o);
+    justask::tasks::generateDataset(o);
     r.scan = datasetSplitScans(r.dataset, "val_unseen").at(0);
     r.ok = true;
     return r;
@@ -202,6 +202,7 @@ TEST(FeaturesPrecompute, FinishedStoreIsReusedOnlyForTheSameModelAndSettings) {
 }
 
 TEST(FeaturesPrecompute, KilledCommandResumesToTheSameBytes) {
+  JUSTASK_REQUIRE_PROGRAM();
   REQUIRE_FIXTURE();
   const std::string dir = justask::testing::freshDir("precompute_kill");
   const std::string base = quote(JUSTASK_BINARY) + " features --dataset " + quote(fixture().dataset) + " --model " +
@@ -231,6 +232,7 @@ TEST(FeaturesPrecompute, KilledCommandResumesToTheSameBytes) {
 }
 
 TEST(FeaturesPrecompute, RefusesBadInputClearly) {
+  JUSTASK_REQUIRE_PROGRAM();
   REQUIRE_FIXTURE();
   using justask::testing::messageOf;
   const std::string dir = justask::testing::freshDir("precompute_bad");

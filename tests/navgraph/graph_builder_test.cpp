@@ -277,6 +277,7 @@ TEST(GraphBuilder, ProceduralGraphIsTheSameOnEveryCpu) {
 }
 
 TEST(GraphBuilder, CommandLineWritesConnectivityFolder) {
+  JUSTASK_REQUIRE_PROGRAM();
   const std::string dir = justask::testing::freshDir("navgraph_build");
   const std::string mesh = dir + "/tworooms.obj";
   scene::writeObj(*twoRooms(), mesh);

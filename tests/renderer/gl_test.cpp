@@ -619,6 +619,7 @@ std::string runCommand(const std::string& cmd) {
 }
 
 TEST(DoctorCommand, ReportsEveryBackendAndTheAutoChoice) {
+  JUSTASK_REQUIRE_PROGRAM();
   const std::string out = runCommand(std::string(JUSTASK_BINARY) + " doctor 2>&1");
   EXPECT_NE(out.find("rendering backends:"), std::string::npos) << out;
   EXPECT_NE(out.find("osmesa  works    osmesa ("), std::string::npos) << out;

@@ -518,6 +518,7 @@ TEST(ProceduralHouse, SameSeedSameSceneOtherSeedOtherScene) {
 }
 
 TEST(ProceduralHouse, SceneGenerateWritesTheSameBytesTwice) {
+  JUSTASK_REQUIRE_PROGRAM();
   // A small house: writing the GLB / OBJ / PNGs dominates the time.
   const std::string a = justask::testing::freshDir("scene_generate_a");
   const std::string b = justask::testing::freshDir("scene_generate_b");

@@ -41,13 +41,13 @@ std::vector<std::string> iterationAndLoss(const std::string& csv) {
 // The first `paths` tasks of val_seen with their scans.
 struct Fixture {
   std::shared_ptr<const navgraph::NavGraphSet> graphs;
-  navgraph::TaskSet tasks;
-  navgraph::Vocab vocab{{"<PAD>", "<UNK>", "<EOS>", "<BOS>"}};
+  tasks::TaskSet tasks;
+  tasks::Vocab vocab{{"<PAD>", "<UNK>", "<EOS>", "<BOS>"}};
   AgentWorld world;
   std::vector<agent::EnvEpisode> episodes;
 
   explicit Fixture(size_t paths) {
-    const auto all = navgraph::TaskSet::load(justask::testing::r2rDir() + "/R2R_val_seen.json");
+    const auto all = tasks::TaskSet::load(justask::testing::r2rDir() + "/R2R_val_seen.json");
     std::set<std::string> scans;
     for (size_t i = 0; i < paths; ++i) {
       tasks.add(all.tasks()[i]);
@@ -57,7 +57,7 @@ struct Fixture {
         navgraph::NavGraphSet::load(justask::testing::connectivityDir(), {scans.begin(), scans.end()}));
     world.graphs = graphs;
     world.candidates = std::make_shared<const navgraph::CandidateIndex>(graphs);
-    vocab = navgraph::Vocab::load(justask::testing::r2rDir() + "/train_vocab.txt");
+    vocab = tasks::Vocab::load(justask::testing::r2rDir() + "/train_vocab.txt");
     episodes = agent::prepareEpisodes(tasks, *graphs, vocab);
   }
 
@@ -547,11 +547,11 @@ TEST(Exploration, HumanGuidedAgainstPreExplorationRunsAndResumes) {
   const std::string runs = dir + "/runs";
   // T_a explored by a person who was asked once per episode and walked the path: the log is
   // reused as it is, as a person's session would be (the CLI test lets the ASA agent explore).
-  const auto [ta, tbExpected] = navgraph::splitTasks(f.tasks, navgraph::SplitKind::Disjoint, o.seed);
-  std::vector<navgraph::InteractionRecord> session;
+  const auto [ta, tbExpected] = tasks::splitTasks(f.tasks, tasks::SplitKind::Disjoint, o.seed);
+  std::vector<tasks::InteractionRecord> session;
   for (const auto& e : ta.episodes()) {
     const auto& t = ta.task(e);
-    navgraph::InteractionRecord r;
+    tasks::InteractionRecord r;
     r.instrId = e.instrId;
     r.scan = t.scan;
     r.instruction = ta.instruction(e);
@@ -562,7 +562,7 @@ TEST(Exploration, HumanGuidedAgainstPreExplorationRunsAndResumes) {
     session.push_back(r);
   }
   std::filesystem::create_directories(runs);
-  navgraph::writeInteractionLog(runs + "/exploration.jsonl", session);
+  tasks::writeInteractionLog(runs + "/exploration.jsonl", session);
   const auto j = explorationExperiment(o, in, f.tasks, runs, false);
 
   EXPECT_EQ(j["experiment"], "exploration");
@@ -576,23 +576,23 @@ TEST(Exploration, HumanGuidedAgainstPreExplorationRunsAndResumes) {
   EXPECT_EQ(j["rows"][6]["method"], "pre");
   EXPECT_EQ(j["rows"][6]["size"], 3);
   EXPECT_EQ(j["rows"][9]["size"], available);
-  EXPECT_EQ(navgraph::TaskSet::load(runs + "/hge_" + std::to_string(available) + "/tasks.json").tasks().size(), available);
+  EXPECT_EQ(tasks::TaskSet::load(runs + "/hge_" + std::to_string(available) + "/tasks.json").tasks().size(), available);
   EXPECT_EQ(j["rows"][1]["episodes"].get<size_t>(), j["tb_episodes"].get<size_t>());
 
   // The data: HGE's tasks are the logged paths; the pre-exploration paths are new, in T_b's
   // scans, with the speaker's instructions.
-  const auto log = navgraph::readInteractionLog(runs + "/exploration.jsonl");
+  const auto log = tasks::readInteractionLog(runs + "/exploration.jsonl");
   EXPECT_EQ(log.size(), j["ta_episodes"].get<size_t>());
-  const auto hge = navgraph::TaskSet::load(runs + "/hge_tasks.json");
+  const auto hge = tasks::TaskSet::load(runs + "/hge_tasks.json");
   ASSERT_EQ(hge.tasks().size(), ta.episodes().size());
   for (size_t i = 0; i < hge.tasks().size(); ++i) {
     EXPECT_EQ(hge.tasks()[i].path, ta.task(ta.episodes()[i]).path) << i;
     EXPECT_EQ(hge.tasks()[i].instructions.at(0), ta.instruction(ta.episodes()[i])) << i;
   }
-  const auto tb = navgraph::TaskSet::load(runs + "/Tb.json");
+  const auto tb = tasks::TaskSet::load(runs + "/Tb.json");
   std::set<std::string> tbScans;
   for (const auto& t : tb.tasks()) tbScans.insert(t.scan);
-  const auto pre = navgraph::TaskSet::load(runs + "/pre_tasks.json");
+  const auto pre = tasks::TaskSet::load(runs + "/pre_tasks.json");
   ASSERT_EQ(pre.tasks().size(), available);
   for (const auto& p : pre.tasks()) {
     EXPECT_EQ(tbScans.count(p.scan), 1u) << p.pathId;

@@ -17,7 +17,7 @@
 #include "justask/core/error.h"
 #include "justask/features/precompute.h"
 #include "justask/features/view_images.h"
-#include "justask/navgraph/dataset.h"
+#include "justask/tasks/dataset.h"
 #include "justask/train/trainer.h"
 #include "test_util.h"
 
@@ -32,8 +32,8 @@ constexpr int kSize = 32;
 struct PixelFixture {
   std::string dir, dataset, cnn;
   std::shared_ptr<const navgraph::NavGraphSet> graphs;
-  std::unique_ptr<navgraph::TaskSet> tasks;
-  navgraph::Vocab vocab{{"<PAD>", "<UNK>", "<EOS>", "<BOS>"}};
+  std::unique_ptr<tasks::TaskSet> tasks;
+  tasks::Vocab vocab{{"<PAD>", "<UNK>", "<EOS>", "<BOS>"}};
   std::shared_ptr<features::ViewImageSet> images;
   std::vector<agent::EnvEpisode> episodes;
 
@@ -41,16 +41,16 @@ struct PixelFixture {
     // One folder per process: ctest runs the tests of this file in parallel processes.
     dir = freshDir("end_to_end_" + std::to_string(::getpid()));
     dataset = dir + "/dataset";
-    navgraph::DatasetOptions o;
+    tasks::DatasetOptions o;
     o.out = dataset;
     o.trainHouses = 2;
     o.unseenHouses = 2;
     o.pathsPerHouse = 2;
     o.progress = false;
-    navgraph::generateDataset(o);
+    tasks::generateDataset(o);
     graphs = std::make_shared<const navgraph::NavGraphSet>(navgraph::NavGraphSet::load(dataset + "/connectivity"));
-    tasks = std::make_unique<navgraph::TaskSet>(navgraph::TaskSet::load(dataset + "/tasks/R2R_train.json", graphs.get()));
-    vocab = navgraph::buildVocab(tasks->allInstructions(), 1);
+    tasks = std::make_unique<tasks::TaskSet>(tasks::TaskSet::load(dataset + "/tasks/R2R_train.json", graphs.get()));
+    vocab = tasks::buildVocab(tasks->allInstructions(), 1);
     episodes = agent::prepareEpisodes(*tasks, *graphs, vocab);
     cnn = features::defaultCnnPath();
     features::ViewImageOptions vo;

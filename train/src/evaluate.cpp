@@ -7,7 +7,7 @@
 namespace justask::train {
 
 EvalResult evaluateAgent(agent::EnvDropModel& model, const AgentWorld& world,
-                         const std::vector<agent::EnvEpisode>& episodes, const navgraph::TaskSet& tasks,
+                         const std::vector<agent::EnvEpisode>& episodes, const tasks::TaskSet& tasks,
                          const EvalOptions& e) {
   torch::NoGradGuard noGrad;
   const bool wasTraining = model->is_training();
@@ -28,20 +28,20 @@ EvalResult evaluateAgent(agent::EnvDropModel& model, const AgentWorld& world,
     for (auto& t : res.trajectories) r.trajectories.push_back(std::move(t));
   }
   if (wasTraining) model->train();
-  navgraph::Evaluator ev(*world.graphs, tasks);
+  tasks::Evaluator ev(*world.graphs, tasks);
   r.scores = ev.scoreAll(r.trajectories, /*requireAll=*/false);
-  r.summary = navgraph::Evaluator::summarize(r.scores);
+  r.summary = tasks::Evaluator::summarize(r.scores);
   return r;
 }
 
-std::vector<navgraph::InteractionRecord> interactionLog(const EvalResult& result, const navgraph::TaskSet& tasks,
+std::vector<tasks::InteractionRecord> interactionLog(const EvalResult& result, const tasks::TaskSet& tasks,
                                                         const std::string& policy) {
-  std::vector<navgraph::InteractionRecord> log;
+  std::vector<tasks::InteractionRecord> log;
   for (size_t i = 0; i < result.trajectories.size(); ++i) {
     const auto& t = result.trajectories[i];
     const auto* e = tasks.find(t.instrId);
     if (!e) throw InvalidArgument("interaction log: episode " + t.instrId + " is not in the tasks");
-    navgraph::InteractionRecord r;
+    tasks::InteractionRecord r;
     r.instrId = t.instrId;
     r.scan = tasks.task(*e).scan;
     r.instruction = tasks.instruction(*e);

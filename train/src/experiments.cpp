@@ -1,15 +1,18 @@
 #include "justask/train/experiments.h"
 
 #include <cmath>
-#include <sstream>
+#include <cstdio>
+#include <filesystem>
 
 #include "justask/core/error.h"
+#include "justask/core/file_util.h"
+#include "justask/core/string_util.h"
 
 namespace justask::train {
 
 using nlohmann::json;
 
-json resultRow(const EvalOptions& o, double askReward, const navgraph::MetricSummary& s) {
+json resultRow(const EvalOptions& o, double askReward, const tasks::MetricSummary& s) {
   json r = {{"policy", policyName(o.policy)},
             {"noise", o.noise},
             {"episodes", s.episodes},
@@ -31,7 +34,7 @@ json resultRow(const EvalOptions& o, double askReward, const navgraph::MetricSum
 }
 
 json mcSweep(agent::EnvDropModel& base, const AgentWorld& world, const std::vector<agent::EnvEpisode>& eps,
-             const navgraph::TaskSet& tasks, const std::vector<double>& epsilons, uint64_t seed) {
+             const tasks::TaskSet& tasks, const std::vector<double>& epsilons, uint64_t seed) {
   json rows = json::array();
   EvalOptions o;
   o.seed = seed;
@@ -45,7 +48,7 @@ json mcSweep(agent::EnvDropModel& base, const AgentWorld& world, const std::vect
 }
 
 json asaSweep(std::vector<std::pair<double, agent::EnvDropModel>>& agents, const AgentWorld& world,
-              const std::vector<agent::EnvEpisode>& eps, const navgraph::TaskSet& tasks, uint64_t seed) {
+              const std::vector<agent::EnvEpisode>& eps, const tasks::TaskSet& tasks, uint64_t seed) {
   json rows = json::array();
   for (auto& [rAsk, model] : agents) {
     EvalOptions o;
@@ -62,7 +65,7 @@ NoiseSweepAsa NoiseSweepAsa::of(const agent::LoadedAgent& a) {
 }
 
 json noiseSweep(agent::EnvDropModel& base, double epsilon, NoiseSweepAsa& asa, std::vector<NoiseSweepAsa>& underNoise,
-                const AgentWorld& world, const std::vector<agent::EnvEpisode>& eps, const navgraph::TaskSet& tasks,
+                const AgentWorld& world, const std::vector<agent::EnvEpisode>& eps, const tasks::TaskSet& tasks,
                 const std::vector<double>& noises, uint64_t seed) {
   json rows = json::array();
   for (double c : noises) {
@@ -88,11 +91,37 @@ json noiseSweep(agent::EnvDropModel& base, double epsilon, NoiseSweepAsa& asa, s
   return {{"experiment", "noise_sweep"}, {"rows", rows}};
 }
 
+TrainConfig asaConfigFromBase(const json& baseTrainConfig) {
+  TrainConfig cfg = TrainConfig::fromJson(baseTrainConfig);
+  cfg.policy = Policy::ASA;
+  const TrainConfig defaults;
+  cfg.askImitation = defaults.askImitation;
+  cfg.askImitationGap = defaults.askImitationGap;
+  return cfg;
+}
+
+std::string trainExperimentAsa(const AgentWorld& world, const tasks::Vocab& vocab, const tasks::TaskSet& tasks,
+                               const std::string& base, const std::string& run, int iterations, double minutes,
+                               const std::function<void(TrainConfig&)>& setup) {
+  const std::string last = joinPath(run, "last.pt");
+  const bool resume = std::filesystem::exists(joinPath(run, "checkpoint.pt"));
+  if (std::filesystem::exists(last) && !resume) return last;
+  TrainConfig cfg = asaConfigFromBase(agent::loadAgent(base).meta.value("train_config", json::object()));
+  cfg.iterations = iterations;
+  cfg.maxMinutes = minutes;
+  setup(cfg);
+  TrainData data;
+  data.world = world;
+  data.trainTasks = &tasks;
+  data.train = agent::prepareEpisodes(tasks, *world.graphs, vocab);
+  const auto s = trainAgent(cfg, data, run, resume, resume ? "" : base, true);
+  std::printf("%s: %d iterations, %.0f s\n", run.c_str(), s.iterations, s.seconds);
+  return last;
+}
+
 std::vector<double> parseNumberList(const std::string& text, const std::string& what) {
   std::vector<double> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
+  for (const std::string& item : splitList(text, ',', false)) {
     try {
       size_t used = 0;
       out.push_back(std::stod(item, &used));

@@ -22,14 +22,14 @@ namespace {
 bool finishedRun(const std::string& run) { return fs::exists(joinPath(run, "last.pt")); }
 
 /// The first `n` tasks of `all` (each with one instruction: one episode per task).
-navgraph::TaskSet firstTasks(const navgraph::TaskSet& all, size_t n) {
-  navgraph::TaskSet out;
+tasks::TaskSet firstTasks(const tasks::TaskSet& all, size_t n) {
+  tasks::TaskSet out;
   for (size_t i = 0; i < n && i < all.tasks().size(); ++i) out.add(all.tasks()[i]);
   return out;
 }
 
 json evaluateOnTb(agent::EnvDropModel& model, const AgentWorld& world, const std::vector<agent::EnvEpisode>& eps,
-                  const navgraph::TaskSet& tb, uint64_t seed) {
+                  const tasks::TaskSet& tb, uint64_t seed) {
   EvalOptions o;
   o.seed = seed;
   model->eval();
@@ -51,7 +51,7 @@ std::vector<std::string> parseExplorationMethods(const std::string& text) {
   return out;
 }
 
-json explorationExperiment(const ExplorationOptions& o, const ExplorationInputs& in, const navgraph::TaskSet& newEnv,
+json explorationExperiment(const ExplorationOptions& o, const ExplorationInputs& in, const tasks::TaskSet& newEnv,
                            const std::string& runs, bool progress) {
   if (o.sizes.empty()) throw InvalidArgument("exploration: no sizes given");
   fs::create_directories(runs);
@@ -59,7 +59,7 @@ json explorationExperiment(const ExplorationOptions& o, const ExplorationInputs&
   const auto& vocab = *in.vocab;
 
   // 1. T_a / T_b.
-  const auto [ta, tb] = navgraph::splitTasks(newEnv, o.split, o.seed);
+  const auto [ta, tb] = tasks::splitTasks(newEnv, o.split, o.seed);
   ta.save(joinPath(runs, "Ta.json"));
   tb.save(joinPath(runs, "Tb.json"));
   const auto tbEpisodes = agent::prepareEpisodes(tb, graphs, vocab, o.fineTune.model.maxInstructionLength);
@@ -67,9 +67,9 @@ json explorationExperiment(const ExplorationOptions& o, const ExplorationInputs&
 
   // 2. The asking agent explores T_a.
   const std::string logFile = joinPath(runs, "exploration.jsonl");
-  std::vector<navgraph::InteractionRecord> log;
+  std::vector<tasks::InteractionRecord> log;
   if (fs::exists(logFile)) {
-    log = navgraph::readInteractionLog(logFile);
+    log = tasks::readInteractionLog(logFile);
   } else {
     const auto taEpisodes = agent::prepareEpisodes(ta, graphs, vocab, in.asa->config().maxInstructionLength);
     in.world.features.requireScans(taEpisodes);
@@ -80,7 +80,7 @@ json explorationExperiment(const ExplorationOptions& o, const ExplorationInputs&
     agent::EnvDropModel asa = in.asa;  // a module holder: the same weights
     asa->eval();
     log = interactionLog(evaluateAgent(asa, in.world, taEpisodes, ta, eo), ta, "asa");
-    navgraph::writeInteractionLog(logFile, log);
+    tasks::writeInteractionLog(logFile, log);
   }
   size_t reached = 0, questions = 0;
   for (const auto& r : log) {
@@ -89,7 +89,7 @@ json explorationExperiment(const ExplorationOptions& o, const ExplorationInputs&
   }
 
   // 3. The two kinds of augmented data.
-  const navgraph::TaskSet hgeAll = navgraph::augmentedTasks(log, 0, &graphs);
+  const tasks::TaskSet hgeAll = tasks::augmentedTasks(log, 0, &graphs);
   hgeAll.save(joinPath(runs, "hge_tasks.json"));
   // Sizes above the usable HGE episodes become that number, so both methods always train on
   // equally many episodes.
@@ -104,22 +104,22 @@ json explorationExperiment(const ExplorationOptions& o, const ExplorationInputs&
   sizes.erase(std::unique(sizes.begin(), sizes.end()), sizes.end());
   const size_t largest = sizes.back();
   const bool wantPre = std::find(o.methods.begin(), o.methods.end(), "pre") != o.methods.end();
-  navgraph::TaskSet preAll;
+  tasks::TaskSet preAll;
   const std::string preFile = joinPath(runs, "pre_tasks.json");
   if (wantPre) {
-    if (fs::exists(preFile)) preAll = navgraph::TaskSet::load(preFile, &graphs);
+    if (fs::exists(preFile)) preAll = tasks::TaskSet::load(preFile, &graphs);
     if (preAll.tasks().size() < largest) {
-      navgraph::PathSampleOptions po;
+      tasks::PathSampleOptions po;
       po.count = largest;
       po.seed = o.seed;
       agent::Speaker speaker = in.speaker;  // a module holder: the same weights
-      preAll = describedTasks(speaker, in.world, navgraph::samplePaths(graphs, tb.scans(), po, newEnv), vocab);
+      preAll = describedTasks(speaker, in.world, tasks::samplePaths(graphs, tb.scans(), po, newEnv), vocab);
       preAll.save(preFile);
     }
   }
 
   json result = {{"experiment", "exploration"},
-                 {"split_kind", navgraph::splitKindName(o.split)},
+                 {"split_kind", tasks::splitKindName(o.split)},
                  {"ta_episodes", ta.episodes().size()},
                  {"tb_episodes", tb.episodes().size()},
                  {"exploration",
@@ -146,7 +146,7 @@ json explorationExperiment(const ExplorationOptions& o, const ExplorationInputs&
   for (size_t size : sizes) {
     for (const auto& m : o.methods) {
       const std::string run = joinPath(runs, m + "_" + std::to_string(size));
-      const navgraph::TaskSet tasks = firstTasks(m == "pre" ? preAll : hgeAll, size);
+      const tasks::TaskSet tasks = firstTasks(m == "pre" ? preAll : hgeAll, size);
       if (!finishedRun(run)) {
         fs::create_directories(run);
         tasks.save(joinPath(run, "tasks.json"));  // what this run is trained on

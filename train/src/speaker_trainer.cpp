@@ -14,7 +14,7 @@
 #include "justask/core/json_util.h"
 #include "justask/core/progress.h"
 #include "justask/core/timer.h"
-#include "justask/navgraph/bleu.h"
+#include "justask/tasks/bleu.h"
 #include "run_state.h"
 
 namespace justask::train {
@@ -54,7 +54,7 @@ SpeakerInputs speakerInputs(const AgentWorld& world, const std::vector<const Spe
 
 namespace {
 
-std::vector<SpeakerPath> taskPaths(const AgentWorld& world, const navgraph::TaskSet& tasks) {
+std::vector<SpeakerPath> taskPaths(const AgentWorld& world, const tasks::TaskSet& tasks) {
   std::vector<SpeakerPath> out;
   for (const auto& t : tasks.tasks()) {
     const int scan = world.graphs->index(t.scan);
@@ -66,7 +66,7 @@ std::vector<SpeakerPath> taskPaths(const AgentWorld& world, const navgraph::Task
   return out;
 }
 
-std::string wordsToText(const std::vector<int64_t>& ids, const navgraph::Vocab& vocab) {
+std::string wordsToText(const std::vector<int64_t>& ids, const tasks::Vocab& vocab) {
   std::string s;
   for (int64_t id : ids) {
     if (!s.empty()) s += ' ';
@@ -77,8 +77,8 @@ std::string wordsToText(const std::vector<int64_t>& ids, const navgraph::Vocab& 
 
 }  // namespace
 
-std::vector<std::string> describePaths(agent::Speaker& speaker, const AgentWorld& world, const navgraph::TaskSet& tasks,
-                                       const navgraph::Vocab& vocab) {
+std::vector<std::string> describePaths(agent::Speaker& speaker, const AgentWorld& world, const tasks::TaskSet& tasks,
+                                       const tasks::Vocab& vocab) {
   torch::NoGradGuard noGrad;
   const bool wasTraining = speaker->is_training();
   speaker->eval();
@@ -95,10 +95,10 @@ std::vector<std::string> describePaths(agent::Speaker& speaker, const AgentWorld
   return out;
 }
 
-navgraph::TaskSet describedTasks(agent::Speaker& speaker, const AgentWorld& world, const navgraph::TaskSet& tasks,
-                                 const navgraph::Vocab& vocab) {
+tasks::TaskSet describedTasks(agent::Speaker& speaker, const AgentWorld& world, const tasks::TaskSet& tasks,
+                                 const tasks::Vocab& vocab) {
   const auto words = describePaths(speaker, world, tasks, vocab);
-  navgraph::TaskSet out;
+  tasks::TaskSet out;
   for (size_t i = 0; i < words.size(); ++i) {
     auto t = tasks.tasks()[i];
     t.instructions = {words[i]};
@@ -107,22 +107,22 @@ navgraph::TaskSet describedTasks(agent::Speaker& speaker, const AgentWorld& worl
   return out;
 }
 
-double speakerBleu(agent::Speaker& speaker, const AgentWorld& world, const navgraph::TaskSet& tasks,
-                   const navgraph::Vocab& vocab) {
+double speakerBleu(agent::Speaker& speaker, const AgentWorld& world, const tasks::TaskSet& tasks,
+                   const tasks::Vocab& vocab) {
   const auto generated = describePaths(speaker, world, tasks, vocab);
-  std::vector<navgraph::Sentence> hyps;
-  std::vector<std::vector<navgraph::Sentence>> refs;
+  std::vector<tasks::Sentence> hyps;
+  std::vector<std::vector<tasks::Sentence>> refs;
   for (size_t i = 0; i < generated.size(); ++i) {
-    hyps.push_back(navgraph::bleuTokens(generated[i]));
+    hyps.push_back(tasks::bleuTokens(generated[i]));
     refs.emplace_back();
-    for (const auto& r : tasks.tasks()[i].instructions) refs.back().push_back(navgraph::bleuTokens(r));
+    for (const auto& r : tasks.tasks()[i].instructions) refs.back().push_back(tasks::bleuTokens(r));
   }
-  return navgraph::corpusBleu(hyps, refs);
+  return tasks::corpusBleu(hyps, refs);
 }
 
 SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& oIn, const AgentWorld& world,
-                                 const std::vector<agent::EnvEpisode>& train, const navgraph::TaskSet* valTasks,
-                                 const navgraph::Vocab& vocab, const std::string& outDir, bool progress, bool resume) {
+                                 const std::vector<agent::EnvEpisode>& train, const tasks::TaskSet* valTasks,
+                                 const tasks::Vocab& vocab, const std::string& outDir, bool progress, bool resume) {
   if (train.empty()) throw InvalidArgument("speaker training: no training episodes");
   if (oIn.iterations < 1 || oIn.batchSize < 1) throw InvalidArgument("speaker training: iterations and batch must be >= 1");
   namespace fs = std::filesystem;

@@ -288,7 +288,7 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
                     {{"config", config.toJson()}, {"iteration", iteration}, {"rng", rngState(rng)},
                      {"best_sr", bestSr}, {"best_iteration", bestIter}, {"seconds", seconds}});
   };
-  auto agentMeta = [&](int iteration, const navgraph::MetricSummary* val) {
+  auto agentMeta = [&](int iteration, const tasks::MetricSummary* val) {
     json m = {{"policy", policyName(config.policy)}, {"iteration", iteration}, {"train_config", config.toJson()}};
     if (val) m["val"] = {{"sr", val->successRate}, {"spl", val->spl}, {"ne", val->navError}, {"questions", val->questions}};
     return m;

@@ -10,8 +10,8 @@
 #include "justask/features/feature_store.h"
 #include "justask/navgraph/candidates.h"
 #include "justask/navgraph/nav_graph.h"
-#include "justask/navgraph/r2r_tasks.h"
-#include "justask/navgraph/tokenizer.h"
+#include "justask/tasks/r2r_tasks.h"
+#include "justask/tasks/tokenizer.h"
 
 namespace justask::agent {
 
@@ -29,8 +29,8 @@ struct EnvEpisode {
 
 /// Every episode of `tasks` (tasks without a goal are refused with InvalidArgument naming
 /// the path id), tokenized with `vocab`.
-std::vector<EnvEpisode> prepareEpisodes(const navgraph::TaskSet& tasks, const navgraph::NavGraphSet& graphs,
-                                        const navgraph::Vocab& vocab, int maxLength = 80);
+std::vector<EnvEpisode> prepareEpisodes(const tasks::TaskSet& tasks, const navgraph::NavGraphSet& graphs,
+                                        const tasks::Vocab& vocab, int maxLength = 80);
 
 /// Image features per (scan, viewpoint) index, looked up from a FeatureStore; blind when
 /// constructed without one (dim 0).

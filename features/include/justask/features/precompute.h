@@ -35,6 +35,8 @@ ExtractorOptions modelExtractorOptions(const std::string& model);
 /// `justask dataset generate`: the distinct `scan` fields of DIR/tasks/R2R_<split>.json, in
 /// order of first appearance. Throws IoError / FormatError naming the file.
 std::vector<std::string> datasetSplitScans(const std::string& dataset, const std::string& split);
+/// The scans of several splits, each once, in order of first appearance.
+std::vector<std::string> datasetSplitScans(const std::string& dataset, const std::vector<std::string>& splits);
 
 struct PrecomputeOptions {
   std::string dataset;              ///< DIR/scans/<scan>/<scan>.glb and DIR/connectivity/

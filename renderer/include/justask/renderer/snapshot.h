@@ -10,12 +10,12 @@
 #include <string>
 #include <vector>
 
-#include "justask/navgraph/navigable.h"
 #include "justask/renderer/renderer.h"
 
 namespace justask::renderer {
 
-/// A navigable candidate to mark.
+/// A navigable candidate to mark: plain data from the caller (the renderer knows no graph;
+/// train/question_snapshots.h makes these from a simulator state's navigable locations).
 struct SnapshotCandidate {
   int label = 0;            ///< number drawn on the marker (e.g. the action index)
   double x = 0, y = 0, z = 0;  ///< floor point under the candidate, world metres
@@ -54,10 +54,5 @@ struct SnapshotLayout {
 ImageRGB makeSnapshot(Renderer& renderer, std::shared_ptr<const scene::Scene> scene, const CameraPose& pose,
                       const RenderSettings& settings, const std::vector<SnapshotCandidate>& candidates,
                       const SnapshotOptions& options = {}, SnapshotLayout* layout = nullptr);
-
-/// Candidates for the navigable locations of a simulator state (index 0, the current
-/// viewpoint, is skipped): label k = navigable index k, floor point = the viewpoint's
-/// camera centre less its height (NavGraph floorHeight).
-std::vector<SnapshotCandidate> snapshotCandidates(const std::vector<navgraph::NavigableLocation>& navigable);
 
 }  // namespace justask::renderer

@@ -4,8 +4,8 @@
 
 #include <vector>
 
-#include "justask/navgraph/exploration.h"
-#include "justask/navgraph/metrics.h"
+#include "justask/tasks/exploration.h"
+#include "justask/tasks/metrics.h"
 #include "justask/train/rollout.h"
 
 namespace justask::train {
@@ -21,19 +21,19 @@ struct EvalOptions {
 };
 
 struct EvalResult {
-  std::vector<navgraph::Trajectory> trajectories;
-  std::vector<navgraph::EpisodeScore> scores;
-  navgraph::MetricSummary summary;
+  std::vector<tasks::Trajectory> trajectories;
+  std::vector<tasks::EpisodeScore> scores;
+  tasks::MetricSummary summary;
 };
 
 /// Runs `model` (put in eval mode) greedily on `episodes` and scores them against `tasks`.
 EvalResult evaluateAgent(agent::EnvDropModel& model, const AgentWorld& world,
-                         const std::vector<agent::EnvEpisode>& episodes, const navgraph::TaskSet& tasks,
+                         const std::vector<agent::EnvEpisode>& episodes, const tasks::TaskSet& tasks,
                          const EvalOptions& options);
 
 /// The run as an interaction log (one record per episode, with whether it reached the goal),
 /// e.g. an ASA agent exploring T_a with the oracle: the input of `tasks augment`.
-std::vector<navgraph::InteractionRecord> interactionLog(const EvalResult& result, const navgraph::TaskSet& tasks,
+std::vector<tasks::InteractionRecord> interactionLog(const EvalResult& result, const tasks::TaskSet& tasks,
                                                         const std::string& policy);
 
 }  // namespace justask::train

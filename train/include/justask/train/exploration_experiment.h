@@ -1,7 +1,7 @@
 #pragma once
 // Human-guided exploration against pre-exploration (Just Ask, Section 5 and Figure 5), as one
 // resumable experiment over a new environment's tasks:
-//   1. split them into T_a (explored) and T_b (evaluated): navgraph::splitTasks;
+//   1. split them into T_a (explored) and T_b (evaluated): tasks::splitTasks;
 //   2. the ASA agent explores T_a with the oracle: the interaction log;
 //   3. human-guided exploration (HGE) data: the traversed paths with their real instructions;
 //      pre-exploration data (Tan et al. 2019): new shortest paths sampled in T_b's scans
@@ -17,13 +17,13 @@
 #include <vector>
 
 #include "justask/agent/speaker.h"
-#include "justask/navgraph/exploration.h"
+#include "justask/tasks/exploration.h"
 #include "justask/train/trainer.h"
 
 namespace justask::train {
 
 struct ExplorationOptions {
-  navgraph::SplitKind split = navgraph::SplitKind::Disjoint;
+  tasks::SplitKind split = tasks::SplitKind::Disjoint;
   std::vector<size_t> sizes{100, 250, 500, 1000, 1500};
   /// "hge" (imitation + A2C), "hge_il" (imitation only), "pre" (pre-exploration, imitation + A2C).
   std::vector<std::string> methods{"hge", "pre"};
@@ -34,7 +34,7 @@ struct ExplorationOptions {
 
 struct ExplorationInputs {
   AgentWorld world;
-  const navgraph::Vocab* vocab = nullptr;
+  const tasks::Vocab* vocab = nullptr;
   std::string baseFile;          ///< the base agent being adapted
   agent::EnvDropModel asa{nullptr};  ///< the asking agent that explores T_a
   agent::Speaker speaker{nullptr};   ///< labels the pre-exploration paths
@@ -47,7 +47,7 @@ struct ExplorationInputs {
 /// without fine-tuning. A size above the number of usable HGE episodes runs at that number
 /// (and is listed in "clamped_sizes"), so both methods always train on equally many episodes.
 nlohmann::json explorationExperiment(const ExplorationOptions& options, const ExplorationInputs& inputs,
-                                     const navgraph::TaskSet& newEnvironment, const std::string& runs,
+                                     const tasks::TaskSet& newEnvironment, const std::string& runs,
                                      bool progress = true);
 
 /// Parses a comma-separated method list ("hge,hge_il,pre"), InvalidArgument on an unknown name.

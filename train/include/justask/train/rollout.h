@@ -12,7 +12,7 @@
 #include "justask/agent/nav_env.h"
 #include "justask/agent/pixel_input.h"
 #include "justask/navgraph/candidates.h"
-#include "justask/navgraph/trajectory.h"
+#include "justask/tasks/trajectory.h"
 
 namespace justask::train {
 
@@ -72,7 +72,7 @@ struct RolloutResult {
   torch::Tensor askLoss;
   double policyLoss = 0, criticLoss = 0, entropy = 0, meanReward = 0, mlLoss = 0;
   int questions = 0;   ///< over the batch
-  std::vector<navgraph::Trajectory> trajectories;
+  std::vector<tasks::Trajectory> trajectories;
 };
 
 /// The heading index (0..11, 30 degrees each) nearest a heading in radians.

@@ -8,8 +8,8 @@
 
 #include "justask/agent/nav_env.h"
 #include "justask/agent/speaker.h"
-#include "justask/navgraph/r2r_tasks.h"
-#include "justask/navgraph/tokenizer.h"
+#include "justask/tasks/r2r_tasks.h"
+#include "justask/tasks/tokenizer.h"
 #include "justask/train/rollout.h"
 
 namespace justask::train {
@@ -57,21 +57,21 @@ struct SpeakerTrainSummary {
 /// same batches and RNG as an uninterrupted run (the options come from the checkpoint, except
 /// iterations, maxMinutes and threads).
 SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& options, const AgentWorld& world,
-                                 const std::vector<agent::EnvEpisode>& train, const navgraph::TaskSet* valTasks,
-                                 const navgraph::Vocab& vocab, const std::string& outDir, bool progress,
+                                 const std::vector<agent::EnvEpisode>& train, const tasks::TaskSet* valTasks,
+                                 const tasks::Vocab& vocab, const std::string& outDir, bool progress,
                                  bool resume = false);
 
 /// One generated instruction per task (greedy decoding), in task order.
-std::vector<std::string> describePaths(agent::Speaker& speaker, const AgentWorld& world, const navgraph::TaskSet& tasks,
-                                       const navgraph::Vocab& vocab);
+std::vector<std::string> describePaths(agent::Speaker& speaker, const AgentWorld& world, const tasks::TaskSet& tasks,
+                                       const tasks::Vocab& vocab);
 
 /// `tasks` with one instruction each, the speaker's (their own instructions are dropped):
 /// pre-exploration's augmented data, `speaker describe`.
-navgraph::TaskSet describedTasks(agent::Speaker& speaker, const AgentWorld& world, const navgraph::TaskSet& tasks,
-                                 const navgraph::Vocab& vocab);
+tasks::TaskSet describedTasks(agent::Speaker& speaker, const AgentWorld& world, const tasks::TaskSet& tasks,
+                                 const tasks::Vocab& vocab);
 
 /// Corpus BLEU-4 of the speaker's instruction for each task against all its instructions.
-double speakerBleu(agent::Speaker& speaker, const AgentWorld& world, const navgraph::TaskSet& tasks,
-                   const navgraph::Vocab& vocab);
+double speakerBleu(agent::Speaker& speaker, const AgentWorld& world, const tasks::TaskSet& tasks,
+                   const tasks::Vocab& vocab);
 
 }  // namespace justask::train

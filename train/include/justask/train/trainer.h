@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "justask/agent/model.h"
-#include "justask/navgraph/r2r_tasks.h"
+#include "justask/tasks/r2r_tasks.h"
 #include "justask/train/evaluate.h"
 #include "justask/train/rollout.h"
 
@@ -54,8 +54,8 @@ struct TrainConfig {
 /// The data of a training run.
 struct TrainData {
   AgentWorld world;
-  const navgraph::TaskSet* trainTasks = nullptr;
-  const navgraph::TaskSet* valTasks = nullptr;  ///< may be null: no validation
+  const tasks::TaskSet* trainTasks = nullptr;
+  const tasks::TaskSet* valTasks = nullptr;  ///< may be null: no validation
   std::vector<agent::EnvEpisode> train, val;
 };
 
@@ -64,7 +64,7 @@ struct TrainSummary {
   double seconds = 0;
   double bestSuccess = -1;
   int bestIteration = 0;
-  navgraph::MetricSummary lastVal;
+  tasks::MetricSummary lastVal;
 };
 
 /// Trains into `outDir`: config.json, log.jsonl, log.csv, checkpoint.pt (resumable state),

@@ -1,0 +1,142 @@
+#include "justask/features/render_dataset.h"
+
+#include <filesystem>
+#include <memory>
+
+#include "dataset_scans.h"
+#include "justask/core/file_util.h"
+#include "justask/core/progress.h"
+#include "justask/core/timer.h"
+#include "justask/renderer/image.h"
+#include "justask/renderer/panorama.h"
+#include "justask/scene/mesh_io.h"
+
+namespace justask::features {
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace justask::renderer;
+
+/// Writes one frame's files as `<stem>.png` etc. The RGB image last.
+void writeFrame(const std::string& dir, const std::string& stem, const Frame& f, const RenderSettings& s) {
+  if (s.depth) writeDepthPng(joinPath(dir, stem + "_depth.png"), f.depth);
+  if (s.semantic) writeImage(joinPath(dir, stem + "_semantic.png"), colorizeLabels(f.labels));
+  writeImage(joinPath(dir, stem + ".png"), f.rgb);
+}
+
+bool allExist(const std::string& dir, const std::vector<std::string>& names) {
+  for (const auto& n : names) {
+    if (!fs::exists(joinPath(dir, n))) return false;
+  }
+  return true;
+}
+
+/// Removes temporary files that a killed run left behind (`<name>.tmp.<pid>.<n>`).
+void removeStaleTemporaries(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_regular_file(ec) && name.find(".tmp.") != std::string::npos) fs::remove(e.path(), ec);
+  }
+}
+
+/// One scan of a dataset job: where its files go and which viewpoints are still to render.
+struct ScanJob {
+  DatasetScan scan;
+  std::string dir;
+  std::vector<int> todo;
+};
+
+}  // namespace
+
+std::vector<std::string> renderOutputNames(const RenderJob& job, const std::string& vp) {
+  std::vector<std::string> names;
+  auto add = [&](const std::string& stem) {
+    names.push_back(stem + ".png");
+    if (job.settings.depth) names.push_back(stem + "_depth.png");
+    if (job.settings.semantic) names.push_back(stem + "_semantic.png");
+  };
+  switch (job.mode) {
+    case RenderMode::Views:
+      for (int i = 0; i < 36; ++i) add(vp + "_" + std::to_string(i));
+      break;
+    case RenderMode::Single: add(vp); break;
+    case RenderMode::Equirect: add(vp + "_equirect"); break;
+    case RenderMode::Skybox: names = skyboxFileNames(vp, job.settings.depth); break;
+  }
+  return names;
+}
+
+int renderViewpoint(Renderer& r, const navgraph::Viewpoint& vp, const RenderJob& job, const std::string& dir) {
+  const double x = vp.position.x, y = vp.position.y, z = vp.position.z;
+  const RenderSettings& s = job.settings;
+  switch (job.mode) {
+    case RenderMode::Views: {
+      const std::vector<Frame> frames = renderDiscretizedViews(r, x, y, z, s);
+      for (size_t i = 0; i < frames.size(); ++i) writeFrame(dir, vp.id + "_" + std::to_string(i), frames[i], s);
+      return int(frames.size());
+    }
+    case RenderMode::Single: {
+      writeFrame(dir, vp.id, r.render(CameraPose{x, y, z, job.heading, job.elevation}, s), s);
+      return 1;
+    }
+    case RenderMode::Equirect: {
+      writeFrame(dir, vp.id + "_equirect", renderEquirect(r, x, y, z, s.width, s.height, s), s);
+      return 6;
+    }
+    case RenderMode::Skybox: {
+      writeSkybox(dir, vp.id, renderSkybox(r, vp.pose, s.width, s), job.jpegQuality);
+      return 6;
+    }
+  }
+  return 0;
+}
+
+RenderDatasetResult renderDataset(const std::string& dataset, const std::vector<std::string>& scans,
+                                  const std::string& out, const RenderJob& job, bool progress) {
+  const auto names = datasetScanNames(dataset, scans, "render-dataset");
+  RenderDatasetResult res;
+  res.scans = names.size();
+  std::vector<ScanJob> jobs;
+  for (auto& sc : loadDatasetScans(dataset, names, "render-dataset")) {
+    ScanJob j;
+    j.dir = joinPath(out, sc.id);
+    if (job.mode == RenderMode::Skybox) j.dir = joinPath(j.dir, "matterport_skybox_images");
+    for (int i = 0; i < sc.graph->size(); ++i) {
+      ++res.viewpoints;
+      if (allExist(j.dir, renderOutputNames(job, sc.graph->viewpoint(i).id))) {
+        ++res.skipped;
+      } else {
+        j.todo.push_back(i);
+      }
+    }
+    j.scan = std::move(sc);
+    jobs.push_back(std::move(j));
+  }
+  Stopwatch clock;
+  std::unique_ptr<Renderer> renderer;
+  if (res.skipped < res.viewpoints) renderer = createRenderer(job.backend);
+  ProgressBar bar("render " + std::to_string(res.viewpoints) + " viewpoints", res.viewpoints, progress);
+  size_t done = res.skipped;
+  bar.update(done);
+  for (const ScanJob& j : jobs) {
+    if (j.todo.empty()) continue;
+    removeStaleTemporaries(j.dir);
+    scene::LoadOptions lo;
+    lo.yUp = job.yUp;
+    renderer->setScene(scene::loadScene(j.scan.mesh, lo));
+    for (int i : j.todo) {
+      res.views += size_t(renderViewpoint(*renderer, j.scan.graph->viewpoint(i), job, j.dir));
+      ++res.rendered;
+      bar.update(++done);
+    }
+  }
+  bar.finish();
+  res.seconds = clock.seconds();
+  if (renderer) res.rendererDescription = renderer->description();
+  return res;
+}
+
+}  // namespace justask::features
