@@ -15,6 +15,7 @@
 #include <string>
 
 #include "justask/scene/mpcat40.h"
+#include "random.h"
 
 namespace justask::scene {
 
@@ -23,17 +24,6 @@ namespace {
 constexpr float kPi = 3.14159265358979f;
 /// Fewest sides of a round part (cylinders, tubes, cones, ellipsoids).
 constexpr int kMinRound = 20;
-
-// Random draws that depend only on the mt19937_64 sequence, not on library distributions.
-float u01(std::mt19937_64& r) { return float(r() >> 40) * (1.0f / 16777216.0f); }
-float uni(std::mt19937_64& r, float a, float b) { return a + (b - a) * u01(r); }
-int randInt(std::mt19937_64& r, int lo, int hi) { return lo + int(r() % uint64_t(hi - lo + 1)); }
-bool chance(std::mt19937_64& r, float p) { return u01(r) < p; }
-int pick(std::mt19937_64& r, const std::vector<int>& v) { return v[size_t(randInt(r, 0, int(v.size()) - 1))]; }
-template <typename T>
-void shuffle(std::mt19937_64& r, std::vector<T>& v) {
-  for (size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[size_t(r() % i)]);
-}
 
 bool overlap(const Rect& a, const Rect& b, float margin = 0) {
   return a.x0 < b.x1 + margin && b.x0 < a.x1 + margin && a.y0 < b.y1 + margin && b.y0 < a.y1 + margin;
@@ -454,7 +444,7 @@ class Planner {
 
   std::optional<Slot> findWall(const WallSpec& spec, std::mt19937_64& rng) const {
     std::vector<int> walls = {0, 1, 2, 3};
-    shuffle(rng, walls);
+    shuffleVector(rng, walls);
     if (spec.longestFirst) {
       std::stable_sort(walls.begin(), walls.end(), [&](int a, int b) { return wallLength(a) > wallLength(b); });
     }
@@ -468,7 +458,7 @@ class Planner {
       for (int k = 0; k < n; ++k) ts.push_back(tmin + step * float(k));
       if (ts.back() < tmax - 1e-3f) ts.push_back(tmax);
       switch (spec.pref) {
-        case WallSpec::Any: shuffle(rng, ts); break;
+        case WallSpec::Any: shuffleVector(rng, ts); break;
         case WallSpec::Corner:
           std::stable_sort(ts.begin(), ts.end(),
                            [&](float a, float b) { return std::min(a - tmin, tmax - a) < std::min(b - tmin, tmax - b); });
@@ -562,10 +552,10 @@ class Furnisher {
   Furnisher(const RoomSpace& room, const HouseStyle& st, std::mt19937_64& rng, MeshBuilder& mb,
             std::vector<SceneObject>& objects)
       : room_(room), st_(st), rng_(rng), mb_(mb), objects_(objects), plan_(room) {
-    wood_ = chance(rng_, 0.5f) ? st.lightWood : st.darkWood;
+    wood_ = chance24(rng_, 0.5f) ? st.lightWood : st.darkWood;
     otherWood_ = wood_ == st.lightWood ? st.darkWood : st.lightWood;
-    fabric_ = st.fabrics.empty() ? st.bedding : pick(rng_, st.fabrics);
-    accent_ = st.accents.empty() ? st.metal : pick(rng_, st.accents);
+    fabric_ = st.fabrics.empty() ? st.bedding : pickOne(rng_, st.fabrics);
+    accent_ = st.accents.empty() ? st.metal : pickOne(rng_, st.accents);
   }
 
   void run() {
@@ -591,8 +581,8 @@ class Furnisher {
   ObjectBuilder obj(const char* category, const Frame& f) {
     return ObjectBuilder(mb_, objects_, room_.room, category, f);
   }
-  int accent() { return st_.accents.empty() ? st_.metal : pick(rng_, st_.accents); }
-  int fabric() { return st_.fabrics.empty() ? st_.bedding : pick(rng_, st_.fabrics); }
+  int accent() { return st_.accents.empty() ? st_.metal : pickOne(rng_, st_.accents); }
+  int fabric() { return st_.fabrics.empty() ? st_.bedding : pickOne(rng_, st_.fabrics); }
   float H() const { return plan_.height(); }
   float area() const {
     const Rect& in = room_.interior;
@@ -644,8 +634,8 @@ class Furnisher {
   void bed(const Slot& s, float w, float l, bool nightstands) {
     const Frame& f = s.frame;
     const float hy = l * 0.5f + 0.04f, head = -hy;
-    const float hb = uni(rng_, 0.9f, 1.2f);
-    const bool upholstered = chance(rng_, 0.4f);
+    const float hb = uniform24(rng_, 0.9f, 1.2f);
+    const bool upholstered = chance24(rng_, 0.4f);
     const int quilt = fabric();
     {
       auto o = obj("bed", f);
@@ -666,21 +656,21 @@ class Furnisher {
       const float rx = pillows == 1 ? w * 0.5f - 0.15f : w * 0.25f - 0.06f;
       pillow(f, px, head + 0.33f, 0.6f, rx, 0.17f, 0.07f, st_.bedding);
     }
-    if (chance(rng_, 0.5f)) pillow(f, 0, head + 0.5f, 0.64f, 0.2f, 0.08f, 0.17f, fabric());
-    if (chance(rng_, 0.3f)) {  // folded clothes at the foot
+    if (chance24(rng_, 0.5f)) pillow(f, 0, head + 0.5f, 0.64f, 0.2f, 0.08f, 0.17f, fabric());
+    if (chance24(rng_, 0.3f)) {  // folded clothes at the foot
       auto o = obj("clothes", f);
-      const int n = randInt(rng_, 1, 3);
-      for (int k = 0; k < n; ++k) o.box(uni(rng_, -0.2f, 0.2f), hy - 0.35f, 0.56f + 0.04f * float(k), 0.18f, 0.14f, 0.04f, accent(), 0.5f);
+      const int n = uniformInt(rng_, 1, 3);
+      for (int k = 0; k < n; ++k) o.box(uniform24(rng_, -0.2f, 0.2f), hy - 0.35f, 0.56f + 0.04f * float(k), 0.18f, 0.14f, 0.04f, accent(), 0.5f);
     }
     if (nightstands) {
       const int count = w > 1.2f ? 2 : 1;
-      const int side = chance(rng_, 0.5f) ? 1 : -1;
+      const int side = chance24(rng_, 0.5f) ? 1 : -1;
       for (int k = 0; k < count; ++k) {
         const float sx = count == 2 ? (k == 0 ? -1.0f : 1.0f) : float(side);
         const Frame nf = f.shifted(sx * (w * 0.5f + 0.05f + 0.23f), head + 0.2f);
         chest(nf, 0.22f, 0.2f, 0.55f, 2, 1, wood_);
-        if (chance(rng_, 0.8f)) tableLamp(nf, 0.55f);
-        if (chance(rng_, 0.5f)) bookStack(nf, 0.0f, 0.08f, 0.55f);
+        if (chance24(rng_, 0.8f)) tableLamp(nf, 0.55f);
+        if (chance24(rng_, 0.5f)) bookStack(nf, 0.0f, 0.08f, 0.55f);
       }
     }
   }
@@ -770,7 +760,7 @@ class Furnisher {
         o.box(x, -hy + 0.28f, 0.51f, cw * 0.5f - 0.02f, 0.07f, 0.3f, mat, 0.5f, 0);
       }
     }
-    const int n = randInt(rng_, 1, 3);
+    const int n = uniformInt(rng_, 1, 3);
     for (int k = 0; k < n; ++k) {
       const float x = (k == 0 ? -1.0f : (k == 1 ? 1.0f : 0.0f)) * (hx - 0.42f);
       pillow(f, x, -hy + 0.4f, 0.7f, 0.19f, 0.07f, 0.18f, k == 2 ? fabric() : accent());
@@ -794,7 +784,7 @@ class Furnisher {
 
   void vase(const Frame& f, float lx, float ly, float z) {
     auto o = obj("objects", f);
-    const float r = uni(rng_, 0.05f, 0.09f), h = uni(rng_, 0.15f, 0.35f);
+    const float r = uniform24(rng_, 0.05f, 0.09f), h = uniform24(rng_, 0.15f, 0.35f);
     const int m = accent();
     o.frustum(lx, ly, z, r * 0.7f, r, h * 0.6f, 20, m);
     o.frustum(lx, ly, z + h * 0.6f, r, r * 0.45f, h * 0.4f, 20, m);
@@ -819,12 +809,12 @@ class Furnisher {
 
   void fruitBowl(const Frame& f, float lx, float ly, float z) {
     auto o = obj("objects", f);
-    const float r = uni(rng_, 0.12f, 0.16f);
-    o.ellipsoid(lx, ly, z + 0.08f, r, r, 0.08f, 28, 6, chance(rng_, 0.5f) ? st_.ceramic : st_.lightWood, 1.0f,
+    const float r = uniform24(rng_, 0.12f, 0.16f);
+    o.ellipsoid(lx, ly, z + 0.08f, r, r, 0.08f, 28, 6, chance24(rng_, 0.5f) ? st_.ceramic : st_.lightWood, 1.0f,
                 -kPi * 0.5f, 0.0f);
-    const int n = randInt(rng_, 3, 6);
+    const int n = uniformInt(rng_, 3, 6);
     for (int k = 0; k < n; ++k) {
-      const float a = 2.0f * kPi * float(k) / float(n), fr = uni(rng_, 0.035f, 0.045f);
+      const float a = 2.0f * kPi * float(k) / float(n), fr = uniform24(rng_, 0.035f, 0.045f);
       o.ellipsoid(lx + (r - fr - 0.02f) * 0.6f * std::cos(a), ly + (r - fr - 0.02f) * 0.6f * std::sin(a),
                   z + 0.06f + fr * 0.5f + 0.015f * float(k % 2), fr, fr, fr, 16, 8, accent());
     }
@@ -833,7 +823,7 @@ class Furnisher {
   void bottles(const Frame& f, float lx, float ly, float z, int n) {
     auto o = obj("objects", f);
     for (int k = 0; k < n; ++k) {
-      const float x = lx + 0.07f * float(k), r = uni(rng_, 0.02f, 0.035f), h = uni(rng_, 0.1f, 0.2f);
+      const float x = lx + 0.07f * float(k), r = uniform24(rng_, 0.02f, 0.035f), h = uniform24(rng_, 0.1f, 0.2f);
       const int m = accent();
       o.cyl(x, ly, z, r, h, 16, m);
       o.frustum(x, ly, z + h, r, r * 0.4f, 0.03f, 16, m);
@@ -843,7 +833,7 @@ class Furnisher {
 
   /// A wall clock high on a wall.
   void wallClock() {
-    const float r = uni(rng_, 0.13f, 0.2f), zc = std::min(H() - r - 0.1f, uni(rng_, 1.8f, 2.0f));
+    const float r = uniform24(rng_, 0.13f, 0.2f), zc = std::min(H() - r - 0.1f, uniform24(rng_, 1.8f, 2.0f));
     if (zc - r < 1.4f) return;
     WallSpec s;
     s.hx = r;
@@ -855,7 +845,7 @@ class Furnisher {
     auto slot = place(s);
     if (!slot) return;
     auto o = obj("objects", slot->frame);
-    o.tube(v3(0, -0.025f, zc), v3(0, 0.015f, zc), r, 48, chance(rng_, 0.5f) ? st_.metal : wood_);
+    o.tube(v3(0, -0.025f, zc), v3(0, 0.015f, zc), r, 48, chance24(rng_, 0.5f) ? st_.metal : wood_);
     o.tube(v3(0, 0.015f, zc), v3(0, 0.018f, zc), r * 0.9f, 48, st_.ceramic);
     for (int k = 0; k < 12; ++k) {
       const float a = 2.0f * kPi * float(k) / 12.0f;
@@ -867,8 +857,8 @@ class Furnisher {
 
   void pots(const Frame& f, float z) {
     auto o = obj("objects", f);
-    for (int k = 0; k < randInt(rng_, 1, 2); ++k) {
-      const float x = k == 0 ? -0.13f : 0.13f, y = k == 0 ? -0.12f : 0.12f, r = uni(rng_, 0.08f, 0.1f), h = uni(rng_, 0.08f, 0.14f);
+    for (int k = 0; k < uniformInt(rng_, 1, 2); ++k) {
+      const float x = k == 0 ? -0.13f : 0.13f, y = k == 0 ? -0.12f : 0.12f, r = uniform24(rng_, 0.08f, 0.1f), h = uniform24(rng_, 0.08f, 0.14f);
       o.cyl(x, y, z, r, h, 32, st_.metal);
       o.ellipsoid(x, y, z + h, r * 1.02f, r * 1.02f, 0.025f, 32, 4, st_.metal, 1.0f, 0.0f, kPi * 0.5f);
       o.tube(v3(x + r, y, z + h - 0.02f), v3(std::min(0.29f, x + r + 0.08f), y, z + h - 0.02f), 0.01f, 12, st_.screen);
@@ -877,43 +867,43 @@ class Furnisher {
 
   void bookStack(const Frame& f, float lx, float ly, float z) {
     auto o = obj("objects", f);
-    const int n = randInt(rng_, 2, 4);
+    const int n = uniformInt(rng_, 2, 4);
     float zz = z;
     for (int k = 0; k < n; ++k) {
-      const float t = uni(rng_, 0.02f, 0.045f);
-      o.box(lx + uni(rng_, -0.02f, 0.02f), ly, zz, uni(rng_, 0.1f, 0.14f), uni(rng_, 0.07f, 0.1f), t, accent(), 1.0f,
-            uni(rng_, -0.3f, 0.3f));
+      const float t = uniform24(rng_, 0.02f, 0.045f);
+      o.box(lx + uniform24(rng_, -0.02f, 0.02f), ly, zz, uniform24(rng_, 0.1f, 0.14f), uniform24(rng_, 0.07f, 0.1f), t, accent(), 1.0f,
+            uniform24(rng_, -0.3f, 0.3f));
       zz += t;
     }
   }
 
   void plant(const Frame& f, float lz, float height, float radius) {
     auto o = obj("plant", f);
-    const float potR = std::min(radius * 0.6f, uni(rng_, 0.1f, 0.2f) * std::min(1.0f, height)), potH = potR * uni(rng_, 1.0f, 1.6f);
+    const float potR = std::min(radius * 0.6f, uniform24(rng_, 0.1f, 0.2f) * std::min(1.0f, height)), potH = potR * uniform24(rng_, 1.0f, 1.6f);
     o.frustum(0, 0, lz, potR * 0.75f, potR, potH, 24, st_.pot);
     o.cyl(0, 0, lz + potH, potR * 0.92f, 0.01f, 20, st_.soil);
     const float top = lz + height;
-    if (chance(rng_, 0.5f)) {  // bushy: foliage clusters on stems
-      const int clusters = randInt(rng_, 4, 8);
+    if (chance24(rng_, 0.5f)) {  // bushy: foliage clusters on stems
+      const int clusters = uniformInt(rng_, 4, 8);
       for (int k = 0; k < clusters; ++k) {
-        const float a = 2.0f * kPi * float(k) / float(clusters) + uni(rng_, -0.3f, 0.3f);
-        const float rr = uni(rng_, 0.0f, radius * 0.55f), cz = uni(rng_, lz + potH + (top - lz - potH) * 0.45f, top - radius * 0.3f);
+        const float a = 2.0f * kPi * float(k) / float(clusters) + uniform24(rng_, -0.3f, 0.3f);
+        const float rr = uniform24(rng_, 0.0f, radius * 0.55f), cz = uniform24(rng_, lz + potH + (top - lz - potH) * 0.45f, top - radius * 0.3f);
         const float cr = std::min(radius * 0.45f, (top - lz) * 0.3f);
         const float x = rr * std::cos(a), y = rr * std::sin(a);
         o.tube(v3(0, 0, lz + potH), v3(x, y, cz), 0.008f, 6, st_.soil);
         o.ellipsoid(x, y, cz, cr, cr, cr * 0.85f, 14, 8, st_.plant);
       }
     } else {  // leafy: long leaves from the pot
-      const int leaves = randInt(rng_, 24, 48);
+      const int leaves = uniformInt(rng_, 24, 48);
       for (int k = 0; k < leaves; ++k) {
         const float a = 2.0f * kPi * float(k) * 0.618034f * 2.0f;
-        const float len = uni(rng_, 0.5f, 1.0f) * (top - lz - potH), lean = uni(rng_, 0.2f, 0.9f);
+        const float len = uniform24(rng_, 0.5f, 1.0f) * (top - lz - potH), lean = uniform24(rng_, 0.2f, 0.9f);
         const float reach = std::min(radius, len * std::sin(lean));
         const float ca = std::cos(a), sa = std::sin(a);
         const Vec3f base = v3(0.02f * ca, 0.02f * sa, lz + potH);
         const Vec3f tip = v3(reach * ca, reach * sa, lz + potH + len * std::cos(lean));
         const Vec3f mid = v3(reach * 0.55f * ca, reach * 0.55f * sa, lz + potH + len * std::cos(lean) * 0.7f);
-        const float wd = uni(rng_, 0.03f, 0.07f);
+        const float wd = uniform24(rng_, 0.03f, 0.07f);
         const Vec3f side = v3(-sa * wd, ca * wd, 0);
         o.leaf(base, add(mid, side), tip, st_.plant);
         o.leaf(base, tip, sub(mid, side), st_.plant);
@@ -922,7 +912,7 @@ class Furnisher {
   }
 
   void floorPlant() {
-    const float h = uni(rng_, 0.6f, 1.5f), r = uni(rng_, 0.22f, 0.38f);
+    const float h = uniform24(rng_, 0.6f, 1.5f), r = uniform24(rng_, 0.22f, 0.38f);
     if (auto s = placeSimple(r, r, h, Mount::Low, WallSpec::Corner, 0, 0.05f)) plant(s->frame, 0, h, r);
   }
 
@@ -940,8 +930,8 @@ class Furnisher {
 
   void picture(float zCenter = -1) {
     if (st_.pictures.empty()) return;
-    const float w = uni(rng_, 0.4f, 1.1f), h = std::min(w * uni(rng_, 0.6f, 1.3f), 0.9f);
-    const float zc = zCenter > 0 ? zCenter : uni(rng_, 1.45f, 1.65f);
+    const float w = uniform24(rng_, 0.4f, 1.1f), h = std::min(w * uniform24(rng_, 0.6f, 1.3f), 0.9f);
+    const float zc = zCenter > 0 ? zCenter : uniform24(rng_, 1.45f, 1.65f);
     const float z0 = std::max(0.9f, std::min(zc - h * 0.5f, H() - 0.25f - h));
     WallSpec s;
     s.hx = w * 0.5f;
@@ -952,15 +942,15 @@ class Furnisher {
     s.mount = Mount::Wall;
     s.pref = WallSpec::Any;
     if (auto slot = place(s)) {
-      const int frameMat = chance(rng_, 0.5f) ? st_.darkWood : (chance(rng_, 0.5f) ? st_.metal : st_.paintedWood);
-      framed(slot->frame, 0.02f, z0, w, h, pick(rng_, st_.pictures), frameMat, "picture");
+      const int frameMat = chance24(rng_, 0.5f) ? st_.darkWood : (chance24(rng_, 0.5f) ? st_.metal : st_.paintedWood);
+      framed(slot->frame, 0.02f, z0, w, h, pickOne(rng_, st_.pictures), frameMat, "picture");
     }
   }
 
   /// A picture centred above the slot's object at height z0.
   void pictureAbove(const Slot& below, float z0, float maxW) {
     if (st_.pictures.empty() || H() - z0 < 0.5f) return;
-    const float w = std::min(maxW, uni(rng_, 0.5f, 1.2f)), h = std::min(uni(rng_, 0.35f, 0.8f), H() - z0 - 0.2f);
+    const float w = std::min(maxW, uniform24(rng_, 0.5f, 1.2f)), h = std::min(uniform24(rng_, 0.35f, 0.8f), H() - z0 - 0.2f);
     WallSpec s;
     s.hx = w * 0.5f;
     s.hy = 0.02f;
@@ -972,7 +962,7 @@ class Furnisher {
     s.nearT = below.t;
     s.wall = below.wall;
     if (auto slot = place(s); slot && std::abs(slot->t - below.t) < 0.3f) {
-      framed(slot->frame, 0.02f, z0, w, h, pick(rng_, st_.pictures), chance(rng_, 0.5f) ? st_.darkWood : st_.metal,
+      framed(slot->frame, 0.02f, z0, w, h, pickOne(rng_, st_.pictures), chance24(rng_, 0.5f) ? st_.darkWood : st_.metal,
              "picture");
     }
   }
@@ -989,7 +979,7 @@ class Furnisher {
     s.nearT = below.t;
     s.wall = below.wall;
     if (auto slot = place(s); slot && std::abs(slot->t - below.t) < 0.25f) {
-      framed(slot->frame, 0.02f, z0, w, s.z1 - z0, st_.mirror, chance(rng_, 0.5f) ? st_.metal : wood_, "mirror");
+      framed(slot->frame, 0.02f, z0, w, s.z1 - z0, st_.mirror, chance24(rng_, 0.5f) ? st_.metal : wood_, "mirror");
     }
   }
 
@@ -1007,7 +997,7 @@ class Furnisher {
   void ceilingLamps(int count) {
     const Rect& in = room_.interior;
     const bool alongX = (in.x1 - in.x0) >= (in.y1 - in.y0);
-    const bool pendant = chance(rng_, 0.5f);
+    const bool pendant = chance24(rng_, 0.5f);
     const float drop = pendant ? std::min(0.6f, std::max(0.15f, H() - 2.1f)) : 0.0f;
     for (int k = 0; k < count; ++k) {
       const float t = (float(k) + 0.5f) / float(count);
@@ -1030,7 +1020,7 @@ class Furnisher {
         o.cyl(0, 0, z1 - 0.02f, 0.06f, 0.02f, 16, st_.paintedWood);
         if (pendant) {
           o.tube(v3(0, 0, z1 - 0.02f), v3(0, 0, z1 - drop), 0.006f, 6, st_.metal);
-          o.frustum(0, 0, z1 - drop - 0.22f, r, 0.05f, 0.22f, 28, chance(rng_, 0.5f) ? st_.metal : accent_);
+          o.frustum(0, 0, z1 - drop - 0.22f, r, 0.05f, 0.22f, 28, chance24(rng_, 0.5f) ? st_.metal : accent_);
           o.ellipsoid(0, 0, z1 - drop - 0.22f, 0.05f, 0.05f, 0.06f, 12, 6, st_.lamp);
         } else {
           o.ellipsoid(0, 0, z1 - 0.02f, r, r, 0.12f, 24, 6, st_.lamp, 1.0f, -kPi * 0.5f, 0.0f);
@@ -1094,13 +1084,13 @@ class Furnisher {
       const float z = 0.08f + gap * float(k);
       float x = -hx + 0.03f;
       while (x < hx - 0.06f) {
-        if (chance(rng_, 0.12f)) {
-          x += uni(rng_, 0.05f, 0.2f);
+        if (chance24(rng_, 0.12f)) {
+          x += uniform24(rng_, 0.05f, 0.2f);
           continue;
         }
-        const float t = uni(rng_, 0.018f, 0.05f), bh = std::min(gap - 0.04f, uni(rng_, 0.16f, 0.3f));
+        const float t = uniform24(rng_, 0.018f, 0.05f), bh = std::min(gap - 0.04f, uniform24(rng_, 0.16f, 0.3f));
         if (x + t > hx - 0.03f) break;
-        const float bd = std::min(hy - 0.02f, uni(rng_, 0.1f, 0.15f));
+        const float bd = std::min(hy - 0.02f, uniform24(rng_, 0.1f, 0.15f));
         o.box(x + t * 0.5f, -hy + 0.01f + bd, z, t * 0.5f, bd, bh, accent(), 0.3f);
         x += t + 0.002f;
       }
@@ -1143,7 +1133,7 @@ class Furnisher {
     o.ellipsoid(0, 0.02f, 0.2f, 0.16f, 0.22f, 0.2f, 20, 10, st_.ceramic, 1.0f, -kPi * 0.5f, kPi * 0.25f);
     o.ellipsoid(0, 0.02f, 0.12f, 0.12f, 0.16f, 0.12f, 16, 6, st_.ceramic, 1.0f, -kPi * 0.5f, 0.0f);
     o.ellipsoid(0, 0.03f, 0.36f, 0.185f, 0.245f, 0.025f, 20, 6, st_.ceramic);
-    o.ellipsoid(0, 0.03f, 0.39f, 0.18f, 0.24f, 0.02f, 20, 6, chance(rng_, 0.5f) ? st_.ceramic : st_.paintedWood);
+    o.ellipsoid(0, 0.03f, 0.39f, 0.18f, 0.24f, 0.02f, 20, 6, chance24(rng_, 0.5f) ? st_.ceramic : st_.paintedWood);
     o.box(0, -0.27f, 0.3f, 0.18f, 0.08f, 0.48f, st_.ceramic);
     o.box(0, -0.27f, 0.78f, 0.19f, 0.09f, 0.03f, st_.ceramic);
     o.cyl(0, -0.27f, 0.81f, 0.025f, 0.01f, 16, st_.metal);
@@ -1160,7 +1150,7 @@ class Furnisher {
   /// A vanity: cabinet with a top, and a basin (sink) on it.
   void vanity(const Slot& s, float hx, float hy) {
     const float h = 0.82f;
-    cabinet(s.frame, hx, hy, h, hx > 0.45f ? 2 : 1, chance(rng_, 0.5f) ? st_.paintedWood : wood_);
+    cabinet(s.frame, hx, hy, h, hx > 0.45f ? 2 : 1, chance24(rng_, 0.5f) ? st_.paintedWood : wood_);
     auto o = obj("sink", s.frame);
     o.box(0, 0, h, hx, hy, 0.03f, st_.counterTop);
     o.ellipsoid(0, 0.02f, h + 0.13f, std::min(0.22f, hx - 0.05f), std::min(0.18f, hy - 0.1f), 0.1f, 24, 6, st_.ceramic, 1.0f,
@@ -1216,7 +1206,7 @@ class Furnisher {
     const float hx = w * 0.5f;
     o.tube(v3(-hx, 0.0f, zRail), v3(hx, 0.0f, zRail), 0.012f, 8, st_.metal);
     for (float sx : {-1.0f, 1.0f}) o.tube(v3(sx * (hx - 0.02f), -0.055f, zRail), v3(sx * (hx - 0.02f), 0.0f, zRail), 0.01f, 8, st_.metal);
-    const float tw = hx - 0.06f, tl = uni(rng_, 0.35f, 0.55f);
+    const float tw = hx - 0.06f, tl = uniform24(rng_, 0.35f, 0.55f);
     o.tube(v3(-tw, 0.0f, zRail), v3(tw, 0.0f, zRail), 0.022f, 10, st_.towel, 0.5f);
     o.box(0, 0.016f, zRail - tl, tw, 0.006f, tl, st_.towel, 0.5f);
     o.box(0, -0.016f, zRail - tl * 0.75f, tw, 0.006f, tl * 0.75f, st_.towel, 0.5f);
@@ -1224,7 +1214,7 @@ class Furnisher {
 
   void towelStack(const Frame& f, float lx, float ly, float z, float hx, float hy) {
     auto o = obj("towel", f);
-    const int n = randInt(rng_, 2, 4);
+    const int n = uniformInt(rng_, 2, 4);
     for (int k = 0; k < n; ++k) {
       o.box(lx, ly, z + 0.045f * float(k), hx, hy, 0.04f, k % 2 == 0 ? st_.towel : st_.bedding, 0.5f);
       o.tube(v3(lx - hx, ly + hy, z + 0.045f * float(k) + 0.02f), v3(lx + hx, ly + hy, z + 0.045f * float(k) + 0.02f), 0.02f,
@@ -1246,7 +1236,7 @@ class Furnisher {
 
   void fridge(const Frame& f, float hx, float hy, float h) {
     auto o = obj("appliances", f);
-    const int body = chance(rng_, 0.5f) ? st_.metal : st_.ceramic;
+    const int body = chance24(rng_, 0.5f) ? st_.metal : st_.ceramic;
     o.box(0, -0.025f, 0.02f, hx, hy - 0.025f, h - 0.02f, body);  // front at hy - 0.05
     o.box(0, hy - 0.055f, h * 0.62f, hx - 0.005f, 0.006f, 0.01f, st_.screen);
     for (float z : {h * 0.66f, h * 0.3f}) {
@@ -1300,7 +1290,7 @@ class Furnisher {
     auto o = obj("seating", f);
     o.box(0, 0, h - 0.05f, hx, hy, 0.05f, wood_);
     for (float sx : {-1.0f, 1.0f}) o.box(sx * (hx - 0.05f), 0, 0, 0.025f, hy - 0.02f, h - 0.05f, wood_);
-    if (chance(rng_, 0.5f)) o.box(0, 0, h, hx - 0.03f, hy - 0.02f, 0.05f, fabric_, 0.5f);
+    if (chance24(rng_, 0.5f)) o.box(0, 0, h, hx - 0.03f, hy - 0.02f, 0.05f, fabric_, 0.5f);
   }
 
   void pouf(const Frame& f, float r, float h) {
@@ -1311,7 +1301,7 @@ class Furnisher {
 
   void basket(const Frame& f, float lx, float ly, float z, float r, float h) {
     auto o = obj("objects", f);
-    o.frustum(lx, ly, z, r * 0.85f, r, h, 24, chance(rng_, 0.5f) ? st_.lightWood : accent());
+    o.frustum(lx, ly, z, r * 0.85f, r, h, 24, chance24(rng_, 0.5f) ? st_.lightWood : accent());
     o.ellipsoid(lx, ly, z + h, r * 0.9f, r * 0.9f, 0.05f, 16, 4, st_.bedding, 0.5f, 0.0f, kPi * 0.5f);
   }
 
@@ -1319,14 +1309,14 @@ class Furnisher {
     auto o = obj("objects", f);
     const float w = 2.0f * hx / float(n);
     for (int k = 0; k < n; ++k) {
-      const float bh = std::min(maxH, uni(rng_, 0.15f, 0.28f));
+      const float bh = std::min(maxH, uniform24(rng_, 0.15f, 0.28f));
       o.box(lx - hx + w * (float(k) + 0.5f), ly, z, w * 0.5f - 0.02f, hy, bh, accent(), 0.5f);
     }
   }
 
   /// Coat hooks on a wall with coats hanging (furniture + clothes).
   void coatHooks() {
-    const float w = uni(rng_, 0.6f, 1.0f);
+    const float w = uniform24(rng_, 0.6f, 1.0f);
     if (H() < 2.1f) return;
     WallSpec s;
     s.hx = w * 0.5f;
@@ -1349,9 +1339,9 @@ class Furnisher {
     }
     auto o = obj("clothes", f);
     for (int k = 0; k < hooks; ++k) {
-      if (!chance(rng_, 0.7f)) continue;
+      if (!chance24(rng_, 0.7f)) continue;
       const float x = -w * 0.5f + w * (float(k) + 0.5f) / float(hooks);
-      const float len = uni(rng_, 0.6f, 0.85f);
+      const float len = uniform24(rng_, 0.6f, 0.85f);
       o.ellipsoid(x, -0.04f, 1.66f - len * 0.5f, 0.09f, 0.07f, len * 0.5f, 12, 8, accent(), 0.5f);
     }
   }
@@ -1359,11 +1349,11 @@ class Furnisher {
   void hangingClothes(ObjectBuilder& o, float x0, float x1, float ly, float zRod) {
     float x = x0 + 0.04f;
     while (x < x1 - 0.04f) {
-      const float t = uni(rng_, 0.03f, 0.07f), len = uni(rng_, 0.55f, 1.0f), w = uni(rng_, 0.19f, 0.23f);
+      const float t = uniform24(rng_, 0.03f, 0.07f), len = uniform24(rng_, 0.55f, 1.0f), w = uniform24(rng_, 0.19f, 0.23f);
       if (x + t > x1 - 0.02f) break;
       o.tube(v3(x + t * 0.5f, ly, zRod - 0.01f), v3(x + t * 0.5f, ly, zRod - 0.06f), 0.005f, 6, st_.metal);
       o.box(x + t * 0.5f, ly, zRod - 0.06f - len, t * 0.5f, w, len, accent(), 0.5f);
-      x += t + uni(rng_, 0.005f, 0.04f);
+      x += t + uniform24(rng_, 0.005f, 0.04f);
     }
   }
 
@@ -1398,9 +1388,9 @@ class Furnisher {
   // ---- rooms ----
 
   void bedroom() {
-    const bool dbl = minSide() >= 2.9f && chance(rng_, 0.8f);
-    float bw = dbl ? uni(rng_, 1.4f, 1.8f) : uni(rng_, 0.9f, 1.05f);
-    const float bl = uni(rng_, 1.95f, 2.1f);
+    const bool dbl = minSide() >= 2.9f && chance24(rng_, 0.8f);
+    float bw = dbl ? uniform24(rng_, 1.4f, 1.8f) : uniform24(rng_, 0.9f, 1.05f);
+    const float bl = uniform24(rng_, 1.95f, 2.1f);
     bool placedBed = false;
     for (int attempt = 0; attempt < 3 && !placedBed; ++attempt) {
       for (bool stands : {true, false}) {
@@ -1423,43 +1413,43 @@ class Furnisher {
       bw = std::max(0.9f, bw - 0.4f);
     }
     // Wardrobe.
-    if (chance(rng_, 0.8f)) {
-      const float w = uni(rng_, 0.9f, 1.6f), h = std::min(uni(rng_, 1.9f, 2.2f), H() - 0.1f);
+    if (chance24(rng_, 0.8f)) {
+      const float w = uniform24(rng_, 0.9f, 1.6f), h = std::min(uniform24(rng_, 1.9f, 2.2f), H() - 0.1f);
       if (auto s = placeSimple(w * 0.5f, 0.31f, h, Mount::Tall, WallSpec::Corner)) {
         cabinet(s->frame, w * 0.5f, 0.31f, h, w > 1.2f ? 3 : 2, wood_);
       }
     }
     // Dresser with a mirror or a plant on it.
-    if (chance(rng_, 0.65f)) {
-      const float w = uni(rng_, 0.8f, 1.2f), h = uni(rng_, 0.75f, 0.9f);
+    if (chance24(rng_, 0.65f)) {
+      const float w = uniform24(rng_, 0.8f, 1.2f), h = uniform24(rng_, 0.75f, 0.9f);
       if (auto s = placeSimple(w * 0.5f, 0.24f, h, Mount::Low)) {
         chest(s->frame, w * 0.5f, 0.24f, h, 3, 2, wood_);
-        if (chance(rng_, 0.5f)) mirrorAbove(*s, h + 0.2f, std::min(w, 0.8f), 0.7f);
+        if (chance24(rng_, 0.5f)) mirrorAbove(*s, h + 0.2f, std::min(w, 0.8f), 0.7f);
         else pictureAbove(*s, h + 0.35f, w);
-        if (chance(rng_, 0.5f)) plant(s->frame.shifted(w * 0.5f - 0.15f, 0), h, 0.35f, 0.14f);
+        if (chance24(rng_, 0.5f)) plant(s->frame.shifted(w * 0.5f - 0.15f, 0), h, 0.35f, 0.14f);
         else vase(s->frame, -w * 0.3f, 0, h);
       }
     }
-    if (area() > 11.0f && chance(rng_, 0.5f)) deskCorner();
-    if (chance(rng_, 0.4f)) {
-      const float w = uni(rng_, 0.6f, 1.0f), h = std::min(uni(rng_, 1.2f, 1.8f), H() - 0.1f);
+    if (area() > 11.0f && chance24(rng_, 0.5f)) deskCorner();
+    if (chance24(rng_, 0.4f)) {
+      const float w = uniform24(rng_, 0.6f, 1.0f), h = std::min(uniform24(rng_, 1.2f, 1.8f), H() - 0.1f);
       if (auto s = placeSimple(w * 0.5f, 0.16f, h, Mount::Tall)) bookcase(s->frame, w * 0.5f, 0.16f, h, wood_);
     }
-    if (chance(rng_, 0.4f)) {
+    if (chance24(rng_, 0.4f)) {
       if (auto s = placeSimple(0.4f, 0.4f, 1.0f, Mount::Low, WallSpec::Corner, 0, 0.05f)) armchair(s->frame, 0.4f, 0.4f, fabric_);
     }
-    if (chance(rng_, 0.5f)) floorPlant();
-    if (chance(rng_, 0.4f)) {
+    if (chance24(rng_, 0.5f)) floorPlant();
+    if (chance24(rng_, 0.4f)) {
       if (auto s = placeSimple(0.2f, 0.2f, 0.5f, Mount::Low, WallSpec::Corner)) basket(s->frame, 0, 0, 0, 0.18f, 0.45f);
     }
     picture();
-    if (chance(rng_, 0.5f)) picture();
+    if (chance24(rng_, 0.5f)) picture();
     ceilingLamps(1);
-    if (chance(rng_, 0.8f)) curtains();
+    if (chance24(rng_, 0.8f)) curtains();
   }
 
   void deskCorner() {
-    const float w = uni(rng_, 1.0f, 1.5f), d = uni(rng_, 0.55f, 0.7f);
+    const float w = uniform24(rng_, 1.0f, 1.5f), d = uniform24(rng_, 0.55f, 0.7f);
     WallSpec s;
     s.hx = w * 0.5f;
     s.hy = (d + 0.55f) * 0.5f;  // desk and the chair in front of it
@@ -1469,10 +1459,10 @@ class Furnisher {
     if (!slot) return;
     const Frame desk = slot->frame.shifted(0, -s.hy + d * 0.5f);
     table(desk, w * 0.5f, d * 0.5f, 0.75f, wood_, false);
-    monitor(desk, 0.75f, uni(rng_, 0.45f, 0.6f));
+    monitor(desk, 0.75f, uniform24(rng_, 0.45f, 0.6f));
     keyboard(desk, 0.12f, 0.75f);
-    if (chance(rng_, 0.6f)) deskLamp(desk, w * 0.5f - 0.2f, -d * 0.5f + 0.1f, 0.75f);
-    if (w > 1.2f && chance(rng_, 0.5f)) bookStack(desk, -w * 0.5f + 0.2f, -d * 0.5f + 0.14f, 0.75f);
+    if (chance24(rng_, 0.6f)) deskLamp(desk, w * 0.5f - 0.2f, -d * 0.5f + 0.1f, 0.75f);
+    if (w > 1.2f && chance24(rng_, 0.5f)) bookStack(desk, -w * 0.5f + 0.2f, -d * 0.5f + 0.14f, 0.75f);
     Frame chairF = slot->frame.shifted(0, s.hy - 0.32f);
     chairF = Frame::quarter(chairF.x, chairF.y, chairF.z, int(std::lround(slot->frame.yaw / (kPi * 0.5f))) + 2);
     officeChair(chairF);
@@ -1480,18 +1470,18 @@ class Furnisher {
 
   void bathroom() {
     const float longSide = maxSide();
-    const bool tub = longSide >= 2.2f && chance(rng_, 0.6f);
+    const bool tub = longSide >= 2.2f && chance24(rng_, 0.6f);
     bool wet = false;
     if (tub) {
-      const float l = uni(rng_, 1.5f, 1.75f), w = uni(rng_, 0.7f, 0.8f);
+      const float l = uniform24(rng_, 1.5f, 1.75f), w = uniform24(rng_, 0.7f, 0.8f);
       if (auto s = placeSimple(l * 0.5f, w * 0.5f, 0.75f, Mount::Low, WallSpec::Corner, 0, 0.01f)) {
         bathtub(s->frame, l * 0.5f, w * 0.5f);
         wet = true;
-        if (chance(rng_, 0.5f)) mirrorOnWall(1.1f, 0.5f, 0.6f);
+        if (chance24(rng_, 0.5f)) mirrorOnWall(1.1f, 0.5f, 0.6f);
       }
     }
-    if (!wet || (area() > 8.0f && chance(rng_, 0.5f))) {
-      const float side = uni(rng_, 0.8f, 1.0f);
+    if (!wet || (area() > 8.0f && chance24(rng_, 0.5f))) {
+      const float side = uniform24(rng_, 0.8f, 1.0f);
       WallSpec s;
       s.hx = side * 0.5f;
       s.hy = side * 0.5f;
@@ -1507,15 +1497,15 @@ class Furnisher {
     }
     if (auto s = placeSimple(0.2f, 0.36f, 0.85f, Mount::Low, WallSpec::Any, 0, 0.01f)) toilet(s->frame);
     {
-      const float w = uni(rng_, 0.6f, 1.2f);
+      const float w = uniform24(rng_, 0.6f, 1.2f);
       if (auto s = placeSimple(w * 0.5f, 0.25f, 1.05f, Mount::Low, WallSpec::Any, 0, 0.01f)) {
         vanity(*s, w * 0.5f, 0.25f);
-        if (w > 0.7f) bottles(s->frame, -w * 0.5f + 0.07f, -0.15f, 0.85f, randInt(rng_, 1, 3));
-        mirrorAbove(*s, 1.1f, std::min(w, uni(rng_, 0.5f, 0.9f)), 0.75f);
+        if (w > 0.7f) bottles(s->frame, -w * 0.5f + 0.07f, -0.15f, 0.85f, uniformInt(rng_, 1, 3));
+        mirrorAbove(*s, 1.1f, std::min(w, uniform24(rng_, 0.5f, 0.9f)), 0.75f);
       }
     }
-    for (int k = 0, n = randInt(rng_, 1, 2); k < n; ++k) {
-      const float w = uni(rng_, 0.45f, 0.7f);
+    for (int k = 0, n = uniformInt(rng_, 1, 2); k < n; ++k) {
+      const float w = uniform24(rng_, 0.45f, 0.7f);
       WallSpec s;
       s.hx = w * 0.5f;
       s.hy = 0.06f;
@@ -1525,15 +1515,15 @@ class Furnisher {
       s.mount = Mount::Wall;
       if (auto slot = place(s)) towelRail(slot->frame, w, 1.2f);
     }
-    if (chance(rng_, 0.6f)) {
+    if (chance24(rng_, 0.6f)) {
       if (auto s = placeSimple(0.22f, 0.17f, 1.6f, Mount::Tall, WallSpec::Corner)) {
         bookcaseShelvesWithTowels(*s, 0.22f, 0.17f, 1.6f);
       }
     }
-    if (chance(rng_, 0.4f)) {
+    if (chance24(rng_, 0.4f)) {
       if (auto s = placeSimple(0.17f, 0.17f, 0.45f, Mount::Low, WallSpec::Corner)) basket(s->frame, 0, 0, 0, 0.15f, 0.4f);
     }
-    if (chance(rng_, 0.3f)) floorPlant();
+    if (chance24(rng_, 0.3f)) floorPlant();
     ceilingLamps(1);
   }
 
@@ -1548,7 +1538,7 @@ class Furnisher {
     towelStack(f, 0, 0, 0.05f + (h - 0.07f) / 3.0f + 0.02f, hx - 0.04f, hy - 0.04f);
     auto o = obj("objects", f);  // bottles
     for (int k = 0; k < 3; ++k) {
-      o.cyl(-hx + 0.08f + 0.1f * float(k), 0, 0.05f + (h - 0.07f) * 2.0f / 3.0f + 0.02f, 0.03f, uni(rng_, 0.12f, 0.2f), 12, accent());
+      o.cyl(-hx + 0.08f + 0.1f * float(k), 0, 0.05f + (h - 0.07f) * 2.0f / 3.0f + 0.02f, 0.03f, uniform24(rng_, 0.12f, 0.2f), 12, accent());
     }
   }
 
@@ -1566,7 +1556,7 @@ class Furnisher {
     s.gap = 0.002f;
     s.mount = Mount::Wall;
     if (auto slot = place(s)) towelRail(slot->frame, 0.4f, 1.2f);
-    if (chance(rng_, 0.5f)) picture();
+    if (chance24(rng_, 0.5f)) picture();
     ceilingLamps(1);
   }
 
@@ -1591,9 +1581,9 @@ class Furnisher {
     if (run) {
       const Frame f = run->frame.shifted(0, -back);
       const float hx = 0.3f * float(n);
-      const int stove = randInt(rng_, 1, n - 1), sinkAt = (stove + randInt(rng_, 1, n - 1)) % n;
-      const int dish = (n >= 5 && chance(rng_, 0.6f)) ? (sinkAt + 1 < n && sinkAt + 1 != stove ? sinkAt + 1 : -1) : -1;
-      const int cabMat = chance(rng_, 0.5f) ? st_.paintedWood : wood_;
+      const int stove = uniformInt(rng_, 1, n - 1), sinkAt = (stove + uniformInt(rng_, 1, n - 1)) % n;
+      const int dish = (n >= 5 && chance24(rng_, 0.6f)) ? (sinkAt + 1 < n && sinkAt + 1 != stove ? sinkAt + 1 : -1) : -1;
+      const int cabMat = chance24(rng_, 0.5f) ? st_.paintedWood : wood_;
       for (int k = 0; k < n; ++k) {
         const Frame seg = f.shifted(-hx + 0.3f + 0.6f * float(k), 0);
         if (k == stove) {
@@ -1617,7 +1607,7 @@ class Furnisher {
         } else {
           cabinet(seg, 0.3f, depth * 0.5f, topZ, 1, cabMat);
         }
-        if (k == stove && chance(rng_, 0.6f)) pots(seg, topZ + 0.054f);
+        if (k == stove && chance24(rng_, 0.6f)) pots(seg, topZ + 0.054f);
       }
       {
         auto o = obj("counter", f);
@@ -1636,17 +1626,17 @@ class Furnisher {
       for (int k = 0; k < n; ++k) {
         if (k != stove && k != sinkAt) freeSegs.push_back(k);
       }
-      shuffle(rng_, freeSegs);
-      if (!freeSegs.empty() && chance(rng_, 0.7f)) {
+      shuffleVector(rng_, freeSegs);
+      if (!freeSegs.empty() && chance24(rng_, 0.7f)) {
         const Frame seg = f.shifted(-hx + 0.3f + 0.6f * float(freeSegs[0]), 0);
         auto o = obj("appliances", seg);
-        o.box(0, -0.05f, topZ + 0.04f, 0.25f, 0.18f, 0.28f, chance(rng_, 0.5f) ? st_.metal : st_.ceramic);
+        o.box(0, -0.05f, topZ + 0.04f, 0.25f, 0.18f, 0.28f, chance24(rng_, 0.5f) ? st_.metal : st_.ceramic);
         o.box(-0.04f, 0.13f, topZ + 0.08f, 0.17f, 0.004f, 0.2f, st_.screen);
       }
-      if (freeSegs.size() > 2 && chance(rng_, 0.6f)) fruitBowl(f.shifted(-hx + 0.3f + 0.6f * float(freeSegs[2]), 0), 0, 0.02f, topZ + 0.04f);
+      if (freeSegs.size() > 2 && chance24(rng_, 0.6f)) fruitBowl(f.shifted(-hx + 0.3f + 0.6f * float(freeSegs[2]), 0), 0, 0.02f, topZ + 0.04f);
       if (freeSegs.size() > 1) {
         const Frame seg = f.shifted(-hx + 0.3f + 0.6f * float(freeSegs[1]), 0);
-        if (chance(rng_, 0.5f)) {
+        if (chance24(rng_, 0.5f)) {
           plant(seg, topZ + 0.04f, 0.3f, 0.14f);
         } else {
           auto o = obj("objects", seg);  // a kettle
@@ -1675,7 +1665,7 @@ class Furnisher {
         }
       }
       // The fridge at one end of the run, else anywhere.
-      const float fw = uni(rng_, 0.6f, 0.8f), fh = std::min(uni(rng_, 1.7f, 1.9f), hc - 0.1f);
+      const float fw = uniform24(rng_, 0.6f, 0.8f), fh = std::min(uniform24(rng_, 1.7f, 1.9f), hc - 0.1f);
       WallSpec s;
       s.hx = fw * 0.5f;
       s.hy = 0.34f;
@@ -1696,8 +1686,8 @@ class Furnisher {
     // An island with stools, or a small table with chairs.
     const Rect& in = room_.interior;
     const float cx = (in.x0 + in.x1) * 0.5f, cy = (in.y0 + in.y1) * 0.5f;
-    if (minSide() >= 3.4f && chance(rng_, 0.7f)) {
-      const float iw = uni(rng_, 1.2f, 1.8f), id = 0.8f;
+    if (minSide() >= 3.4f && chance24(rng_, 0.7f)) {
+      const float iw = uniform24(rng_, 1.2f, 1.8f), id = 0.8f;
       const bool alongX = (in.x1 - in.x0) >= (in.y1 - in.y0);
       const int q = alongX ? 0 : 1;
       if (auto s = plan_.findFree(cx, cy, iw * 0.5f, id * 0.5f + 0.3f, q, 1.0f, maxSide() * 0.35f)) {
@@ -1711,16 +1701,16 @@ class Furnisher {
         const int stools = std::max(2, int(iw / 0.55f));
         for (int k = 0; k < stools; ++k) {
           const float x = -iw * 0.5f + iw * (float(k) + 0.5f) / float(stools);
-          stool(s->frame.shifted(x, id * 0.5f + 0.08f), 0.68f, chance(rng_, 0.5f) ? wood_ : accent_);
+          stool(s->frame.shifted(x, id * 0.5f + 0.08f), 0.68f, chance24(rng_, 0.5f) ? wood_ : accent_);
         }
         ceilingLamp(s->frame.x, s->frame.y, true, std::min(0.7f, std::max(0.15f, hc - 2.1f)));
       }
-    } else if (area() >= 9.0f && chance(rng_, 0.6f)) {
+    } else if (area() >= 9.0f && chance24(rng_, 0.6f)) {
       diningSet(cx, cy, 0.8f, 1.0f, 2);
     }
-    if (chance(rng_, 0.4f)) floorPlant();
-    if (chance(rng_, 0.3f)) picture();
-    if (chance(rng_, 0.5f)) wallClock();
+    if (chance24(rng_, 0.4f)) floorPlant();
+    if (chance24(rng_, 0.3f)) picture();
+    if (chance24(rng_, 0.5f)) wallClock();
     ceilingLamps(area() > 14.0f ? 2 : 1);
   }
 
@@ -1730,7 +1720,7 @@ class Furnisher {
     const Rect& in = room_.interior;
     const bool alongX = (in.x1 - in.x0) >= (in.y1 - in.y0);
     const int q = alongX ? 0 : 1;
-    const bool round = chance(rng_, 0.25f);
+    const bool round = chance24(rng_, 0.25f);
     for (float w = maxW; w >= minW - 1e-3f; w -= 0.2f) {
       const float d = round ? w : std::max(0.8f, std::min(1.0f, w * 0.55f));
       const float hx = w * 0.5f + 0.5f, hy = d * 0.5f + 0.5f;  // chairs pulled out
@@ -1773,8 +1763,8 @@ class Furnisher {
       seats.push_back({f.shifted(-w * 0.5f - 0.2f, 0), 3});
       seats.push_back({f.shifted(w * 0.5f + 0.2f, 0), 1});
     }
-    const bool cushion = chance(rng_, 0.5f);
-    const int chairMat = chance(rng_, 0.7f) ? wood_ : otherWood_;
+    const bool cushion = chance24(rng_, 0.5f);
+    const int chairMat = chance24(rng_, 0.7f) ? wood_ : otherWood_;
     const int fq = int(std::lround(f.yaw / (kPi * 0.5f)));
     std::vector<std::array<float, 4>> places;
     for (const auto& [sf, dq] : seats) {
@@ -1786,14 +1776,14 @@ class Furnisher {
       const float py = dy != 0 ? -dy * (d * 0.5f - 0.16f) : 0.0f;
       places.push_back({px, py, dx, dy});
     }
-    if (!round && chance(rng_, 0.5f)) tableSettings(f, places, 0.76f);
-    if (chance(rng_, 0.5f)) fruitBowl(f, 0, 0, 0.76f);
-    else if (chance(rng_, 0.6f)) vase(f, 0, 0, 0.76f);
+    if (!round && chance24(rng_, 0.5f)) tableSettings(f, places, 0.76f);
+    if (chance24(rng_, 0.5f)) fruitBowl(f, 0, 0, 0.76f);
+    else if (chance24(rng_, 0.6f)) vase(f, 0, 0, 0.76f);
   }
 
   void livingRoom(bool family) {
     // Sofa against the longest free wall, the TV opposite, a coffee table between.
-    const float sw = std::min(uni(rng_, 1.8f, 2.4f), maxSide() - 0.8f), sd = uni(rng_, 0.85f, 0.95f);
+    const float sw = std::min(uniform24(rng_, 1.8f, 2.4f), maxSide() - 0.8f), sd = uniform24(rng_, 0.85f, 0.95f);
     std::optional<Slot> sofaSlot;
     if (sw >= 1.4f) {
       WallSpec s;
@@ -1809,17 +1799,17 @@ class Furnisher {
       sofa(sofaSlot->frame, sw, sd, fabric_);
       pictureAbove(*sofaSlot, 1.25f, sw * 0.6f);
       // Coffee table.
-      const float cw = uni(rng_, 0.9f, 1.2f), cd = uni(rng_, 0.5f, 0.6f);
+      const float cw = uniform24(rng_, 0.9f, 1.2f), cd = uniform24(rng_, 0.5f, 0.6f);
       const Frame cf = sofaSlot->frame.shifted(0, sd * 0.5f + 0.4f + cd * 0.5f);
       const Rect foot = cf.foot(0, 0, cw * 0.5f, cd * 0.5f);
       if (plan_.fits(foot, 0, 0.45f, Mount::Low)) {
         plan_.occupy(foot, 0, 0.45f, Mount::Low);
         table(cf, cw * 0.5f, cd * 0.5f, 0.42f, otherWood_, false, true);
-        if (chance(rng_, 0.5f)) bookStack(cf, -cw * 0.25f, 0, 0.42f);
+        if (chance24(rng_, 0.5f)) bookStack(cf, -cw * 0.25f, 0, 0.42f);
         else vase(cf, cw * 0.2f, 0, 0.42f);
       }
       // Floor lamp beside the sofa.
-      if (chance(rng_, 0.6f)) {
+      if (chance24(rng_, 0.6f)) {
         WallSpec s;
         s.hx = 0.23f;
         s.hy = 0.23f;
@@ -1828,13 +1818,13 @@ class Furnisher {
         s.mount = Mount::Tall;
         s.pref = WallSpec::Near;
         s.wall = sofaSlot->wall;
-        s.nearT = sofaSlot->t + (chance(rng_, 0.5f) ? 1.0f : -1.0f) * (sw * 0.5f + 0.3f);
+        s.nearT = sofaSlot->t + (chance24(rng_, 0.5f) ? 1.0f : -1.0f) * (sw * 0.5f + 0.3f);
         if (auto l = place(s)) floorLamp(l->frame);
       }
       // TV on a stand (or on the wall) opposite the sofa.
       const int opposite = (sofaSlot->wall + 2) % 4;
       const float t = plan_.alongT(opposite, sofaSlot->frame.x, sofaSlot->frame.y);
-      const float stw = uni(rng_, 1.2f, 1.8f);
+      const float stw = uniform24(rng_, 1.2f, 1.8f);
       WallSpec s;
       s.hx = stw * 0.5f;
       s.hy = 0.22f;
@@ -1850,8 +1840,8 @@ class Furnisher {
           for (float sx : {-1.0f, 1.0f}) o.box(sx * (stw * 0.5f - 0.04f), 0, 0, 0.03f, 0.2f, 0.05f, otherWood_);
           o.box(0, 0.21f, 0.1f, stw * 0.5f - 0.04f, 0.008f, 0.3f, wood_);
         }
-        tv(ts->frame, std::min(stw - 0.1f, uni(rng_, 0.9f, 1.3f)), 0.45f, true);
-        if (chance(rng_, 0.5f)) plant(ts->frame.shifted(stw * 0.5f - 0.15f, 0), 0.45f, 0.35f, 0.12f);
+        tv(ts->frame, std::min(stw - 0.1f, uniform24(rng_, 0.9f, 1.3f)), 0.45f, true);
+        if (chance24(rng_, 0.5f)) plant(ts->frame.shifted(stw * 0.5f - 0.15f, 0), 0.45f, 0.35f, 0.12f);
       } else {
         WallSpec w;
         w.hx = 0.6f;
@@ -1867,78 +1857,78 @@ class Furnisher {
       }
     }
     // Fireplace.
-    if (chance(rng_, family ? 0.2f : 0.65f)) {
-      const float w = uni(rng_, 1.3f, 1.8f), d = 0.42f, h = uni(rng_, 1.05f, 1.25f);
+    if (chance24(rng_, family ? 0.2f : 0.65f)) {
+      const float w = uniform24(rng_, 1.3f, 1.8f), d = 0.42f, h = uniform24(rng_, 1.05f, 1.25f);
       if (auto s = placeSimple(w * 0.5f + 0.02f, d * 0.5f + 0.12f, h, Mount::Tall, WallSpec::Center)) {
         fireplace(*s, w, d, h);
         pictureAbove(*s, h + 0.25f, w * 0.7f);
       }
     }
     // Armchairs.
-    for (int k = 0, n = randInt(rng_, 1, 2); k < n; ++k) {
+    for (int k = 0, n = uniformInt(rng_, 1, 2); k < n; ++k) {
       if (auto s = placeSimple(0.42f, 0.42f, 1.0f, Mount::Low, WallSpec::Corner, 0, 0.05f)) armchair(s->frame, 0.42f, 0.42f, fabric());
     }
-    if (chance(rng_, 0.6f)) {
-      const float w = uni(rng_, 0.8f, 1.4f), h = std::min(uni(rng_, 1.6f, 2.1f), H() - 0.1f);
+    if (chance24(rng_, 0.6f)) {
+      const float w = uniform24(rng_, 0.8f, 1.4f), h = std::min(uniform24(rng_, 1.6f, 2.1f), H() - 0.1f);
       if (auto s = placeSimple(w * 0.5f, 0.18f, h, Mount::Tall)) bookcase(s->frame, w * 0.5f, 0.18f, h, wood_);
     }
-    if (family || chance(rng_, 0.3f)) {
+    if (family || chance24(rng_, 0.3f)) {
       if (auto s = placeSimple(0.28f, 0.28f, 0.45f, Mount::Low, WallSpec::Any, 0, 0.1f)) pouf(s->frame, 0.27f, 0.42f);
     }
-    if (chance(rng_, 0.5f)) {
+    if (chance24(rng_, 0.5f)) {
       if (auto s = placeSimple(0.25f, 0.25f, 0.6f, Mount::Low, WallSpec::Corner, 0, 0.05f)) {
         table(s->frame, 0.25f, 0.25f, 0.55f, otherWood_, true);
         tableLamp(s->frame, 0.55f);
       }
     }
     floorPlant();
-    if (chance(rng_, 0.6f)) floorPlant();
+    if (chance24(rng_, 0.6f)) floorPlant();
     picture();
-    if (chance(rng_, 0.6f)) picture();
-    if (chance(rng_, 0.3f)) wallClock();
+    if (chance24(rng_, 0.6f)) picture();
+    if (chance24(rng_, 0.3f)) wallClock();
     ceilingLamps(area() > 20.0f ? 2 : 1);
-    if (chance(rng_, 0.8f)) curtains();
+    if (chance24(rng_, 0.8f)) curtains();
   }
 
   void diningRoom() {
     const Rect& in = room_.interior;
     diningSet((in.x0 + in.x1) * 0.5f, (in.y0 + in.y1) * 0.5f, 0.8f, std::min(1.8f, maxSide() - 2.0f), 4);
-    if (chance(rng_, 0.7f)) {
-      const float w = uni(rng_, 1.2f, 1.8f), h = uni(rng_, 0.75f, 0.9f);
+    if (chance24(rng_, 0.7f)) {
+      const float w = uniform24(rng_, 1.2f, 1.8f), h = uniform24(rng_, 0.75f, 0.9f);
       if (auto s = placeSimple(w * 0.5f, 0.23f, h, Mount::Low)) {
         cabinet(s->frame, w * 0.5f, 0.23f, h, w > 1.5f ? 3 : 2, otherWood_);
-        if (chance(rng_, 0.6f)) vase(s->frame, -w * 0.3f, 0, h);
+        if (chance24(rng_, 0.6f)) vase(s->frame, -w * 0.3f, 0, h);
         pictureAbove(*s, h + 0.35f, w);
       }
     }
-    if (chance(rng_, 0.4f)) {
-      const float w = uni(rng_, 0.8f, 1.1f), h = std::min(1.9f, H() - 0.1f);
+    if (chance24(rng_, 0.4f)) {
+      const float w = uniform24(rng_, 0.8f, 1.1f), h = std::min(1.9f, H() - 0.1f);
       if (auto s = placeSimple(w * 0.5f, 0.2f, h, Mount::Tall, WallSpec::Corner)) bookcase(s->frame, w * 0.5f, 0.2f, h, otherWood_);
     }
     floorPlant();
     picture();
-    if (chance(rng_, 0.4f)) wallClock();
+    if (chance24(rng_, 0.4f)) wallClock();
     ceilingLamps(1);
-    if (chance(rng_, 0.7f)) curtains();
+    if (chance24(rng_, 0.7f)) curtains();
   }
 
   void hallway() {
-    if (minSide() >= 1.2f && chance(rng_, 0.6f)) {
-      const float w = uni(rng_, 0.8f, 1.2f);
+    if (minSide() >= 1.2f && chance24(rng_, 0.6f)) {
+      const float w = uniform24(rng_, 0.8f, 1.2f);
       if (auto s = placeSimple(w * 0.5f, 0.16f, 0.8f, Mount::Low)) {
         table(s->frame, w * 0.5f, 0.16f, 0.78f, wood_, false);
-        if (chance(rng_, 0.5f)) tableLamp(s->frame.shifted(w * 0.3f, 0), 0.78f);
+        if (chance24(rng_, 0.5f)) tableLamp(s->frame.shifted(w * 0.3f, 0), 0.78f);
         vase(s->frame, -w * 0.25f, 0, 0.78f);
         pictureAbove(*s, 1.3f, w);
       }
     }
-    if (minSide() >= 1.3f && chance(rng_, 0.4f)) {
+    if (minSide() >= 1.3f && chance24(rng_, 0.4f)) {
       if (auto s = placeSimple(0.5f, 0.18f, 0.5f, Mount::Low)) bench(s->frame, 0.5f, 0.18f, 0.45f);
     }
-    if (chance(rng_, 0.4f)) coatHooks();
-    if (chance(rng_, 0.5f)) {
+    if (chance24(rng_, 0.4f)) coatHooks();
+    if (chance24(rng_, 0.5f)) {
       const float r = 0.18f;
-      if (auto s = placeSimple(r, r, 1.0f, Mount::Low, WallSpec::Corner, 0, 0.02f)) plant(s->frame, 0, uni(rng_, 0.6f, 1.1f), r);
+      if (auto s = placeSimple(r, r, 1.0f, Mount::Low, WallSpec::Corner, 0, 0.02f)) plant(s->frame, 0, uniform24(rng_, 0.6f, 1.1f), r);
     }
     const int pics = std::max(1, int(maxSide() / 2.0f));
     for (int k = 0; k < pics; ++k) picture();
@@ -1947,27 +1937,27 @@ class Furnisher {
 
   void office() {
     deskCorner();
-    for (int k = 0, n = randInt(rng_, 1, 2); k < n; ++k) {
-      const float w = uni(rng_, 0.8f, 1.2f), h = std::min(uni(rng_, 1.8f, 2.1f), H() - 0.1f);
+    for (int k = 0, n = uniformInt(rng_, 1, 2); k < n; ++k) {
+      const float w = uniform24(rng_, 0.8f, 1.2f), h = std::min(uniform24(rng_, 1.8f, 2.1f), H() - 0.1f);
       if (auto s = placeSimple(w * 0.5f, 0.18f, h, Mount::Tall)) bookcase(s->frame, w * 0.5f, 0.18f, h, wood_);
     }
-    if (chance(rng_, 0.7f)) {
+    if (chance24(rng_, 0.7f)) {
       if (auto s = placeSimple(0.22f, 0.3f, 0.75f, Mount::Low, WallSpec::Corner)) chest(s->frame, 0.22f, 0.3f, 0.72f, 3, 1, st_.metal, "cabinet");
     }
-    if (chance(rng_, 0.4f)) {
+    if (chance24(rng_, 0.4f)) {
       if (auto s = placeSimple(0.42f, 0.42f, 1.0f, Mount::Low, WallSpec::Corner, 0, 0.05f)) armchair(s->frame, 0.42f, 0.42f, fabric());
     }
     floorPlant();
     picture();
-    if (chance(rng_, 0.5f)) wallClock();
+    if (chance24(rng_, 0.5f)) wallClock();
     ceilingLamps(1);
-    if (chance(rng_, 0.6f)) curtains();
+    if (chance24(rng_, 0.6f)) curtains();
   }
 
   void closet() {
     const float h = std::min(2.1f, H() - 0.05f);
     for (int k = 0; k < 2; ++k) {
-      float w = std::min(uni(rng_, 0.9f, 1.8f), maxSide() - 0.1f);
+      float w = std::min(uniform24(rng_, 0.9f, 1.8f), maxSide() - 0.1f);
       for (; w >= 0.6f; w -= 0.3f) {
         if (auto s = placeSimple(w * 0.5f, 0.28f, h, Mount::Tall, WallSpec::Corner, 0, 0.01f)) {
           closetUnit(*s, w * 0.5f, 0.28f, h);
@@ -1975,10 +1965,10 @@ class Furnisher {
         }
       }
     }
-    if (chance(rng_, 0.6f)) {
+    if (chance24(rng_, 0.6f)) {
       if (auto s = placeSimple(0.4f, 0.22f, 0.9f, Mount::Low)) chest(s->frame, 0.4f, 0.22f, 0.85f, 3, 1, wood_);
     }
-    if (chance(rng_, 0.5f)) {
+    if (chance24(rng_, 0.5f)) {
       if (auto s = placeSimple(0.2f, 0.2f, 0.5f, Mount::Low, WallSpec::Corner)) basket(s->frame, 0, 0, 0, 0.18f, 0.45f);
     }
     ceilingLamps(1);
@@ -2008,7 +1998,7 @@ class Furnisher {
           }
           auto o = obj("objects", sf);
           for (int k = 0; k < 4; ++k) {
-            o.box(-0.45f + 0.22f * float(k), 0, 1.425f, 0.05f, 0.07f, uni(rng_, 0.15f, 0.28f), accent());
+            o.box(-0.45f + 0.22f * float(k), 0, 1.425f, 0.05f, 0.07f, uniform24(rng_, 0.15f, 0.28f), accent());
           }
         }
       }
@@ -2018,7 +2008,7 @@ class Furnisher {
       if (auto s2 = placeSimple(w * 0.5f, 0.25f, 1.05f, Mount::Low, WallSpec::Any, 0, 0.01f)) vanity(*s2, w * 0.5f, 0.25f);
     }
     if (auto s3 = placeSimple(0.2f, 0.2f, 0.5f, Mount::Low, WallSpec::Corner)) basket(s3->frame, 0, 0, 0, 0.19f, 0.45f);
-    if (chance(rng_, 0.7f)) {
+    if (chance24(rng_, 0.7f)) {
       const float h = std::min(1.8f, H() - 0.1f);
       if (auto s4 = placeSimple(0.4f, 0.2f, h, Mount::Tall)) {
         bookcaseShelvesWithTowels(*s4, 0.4f, 0.2f, h);
@@ -2028,19 +2018,19 @@ class Furnisher {
   }
 
   void entryway() {
-    if (chance(rng_, 0.6f)) {
-      const float w = uni(rng_, 0.8f, 1.2f);
+    if (chance24(rng_, 0.6f)) {
+      const float w = uniform24(rng_, 0.8f, 1.2f);
       if (auto s = placeSimple(w * 0.5f, 0.18f, 1.0f, Mount::Low)) {
         cabinet(s->frame, w * 0.5f, 0.18f, 0.9f, 2, st_.paintedWood);
         mirrorAbove(*s, 1.2f, std::min(w, 0.7f), 0.7f);
-        if (chance(rng_, 0.5f)) vase(s->frame, w * 0.3f, 0, 0.9f);
+        if (chance24(rng_, 0.5f)) vase(s->frame, w * 0.3f, 0, 0.9f);
       }
     } else {
       if (auto s = placeSimple(0.55f, 0.2f, 0.5f, Mount::Low)) bench(s->frame, 0.55f, 0.2f, 0.45f);
       mirrorOnWall(1.1f, 0.5f, 0.8f);
     }
     coatHooks();
-    if (chance(rng_, 0.6f)) {
+    if (chance24(rng_, 0.6f)) {
       if (auto s = placeSimple(0.13f, 0.13f, 0.9f, Mount::Low, WallSpec::Corner)) {
         auto o = obj("objects", s->frame);  // umbrella stand
         o.cyl(0, 0, 0, 0.12f, 0.5f, 24, st_.metal);
@@ -2048,16 +2038,16 @@ class Furnisher {
       }
     }
     floorPlant();
-    if (chance(rng_, 0.5f)) picture();
+    if (chance24(rng_, 0.5f)) picture();
     ceilingLamps(1);
   }
 
   void generic() {
-    if (chance(rng_, 0.6f)) {
-      const float w = uni(rng_, 0.6f, 1.2f);
+    if (chance24(rng_, 0.6f)) {
+      const float w = uniform24(rng_, 0.6f, 1.2f);
       if (auto s = placeSimple(w * 0.5f, 0.22f, 0.9f, Mount::Low)) cabinet(s->frame, w * 0.5f, 0.22f, 0.85f, 2, wood_);
     }
-    if (chance(rng_, 0.5f)) {
+    if (chance24(rng_, 0.5f)) {
       if (auto s = placeSimple(0.25f, 0.25f, 1.0f, Mount::Low, WallSpec::Corner, 0, 0.05f)) chair(s->frame, wood_, true);
     }
     floorPlant();

@@ -32,6 +32,7 @@
 #include "justask/core/error.h"
 #include "justask/scene/mesh_builder.h"
 #include "justask/scene/mpcat40.h"
+#include "random.h"
 #include "textures.h"
 
 namespace justask::scene {
@@ -47,24 +48,6 @@ constexpr float kMinDoor = 0.9f;      ///< narrowest doorway, m
 constexpr float kJamb = 0.04f;        ///< door frame lining, m
 constexpr float kWalkway = 0.8f;      ///< width of the walkways kept clear of furniture, m
 constexpr float kDoorZone = 1.0f;     ///< depth kept clear in front of a doorway, m
-
-// ---------------------------------------------------------------------------------------------
-// Random draws: one std::mt19937_64 per house; the conversions are our own so that a seed gives
-// the same house with every standard library.
-
-class Rng {
- public:
-  explicit Rng(uint64_t seed) : engine_(seed) {}
-  double uniform() { return double(engine_() >> 11) * (1.0 / 9007199254740992.0); }
-  float uniform(float a, float b) { return a + float(uniform()) * (b - a); }
-  /// Uniform in [a, b].
-  int uniformInt(int a, int b) { return a + int(engine_() % uint64_t(b - a + 1)); }
-  bool chance(double p) { return uniform() < p; }
-  std::mt19937_64& engine() { return engine_; }
-
- private:
-  std::mt19937_64 engine_;
-};
 
 bool near(float a, float b) { return std::abs(a - b) < kEps; }
 bool isThrough(char c) { return std::strchr("hslkdefbo", c) != nullptr; }
@@ -97,12 +80,12 @@ struct Slice {
 using Module = std::vector<Slice>;
 
 /// Width range (along the strip) of a room by its code, metres.
-Slice sliceFor(char code, Rng& rng) {
+Slice sliceFor(char code, std::mt19937_64& rng) {
   Slice s;
   s.front = code;
   auto set = [&](float lo, float a, float b, float hi) {
     s.lo = lo;
-    s.nom = rng.uniform(a, b);
+    s.nom = uniform53(rng, a, b);
     s.hi = hi;
   };
   switch (code) {
@@ -131,7 +114,7 @@ std::pair<float, float> backDepth(char code) {
   }
 }
 
-Slice columnFor(char front, char back, Rng& rng) {
+Slice columnFor(char front, char back, std::mt19937_64& rng) {
   const Slice f = sliceFor(front, rng), b = sliceFor(back, rng);
   Slice s;
   s.front = front;
@@ -184,7 +167,7 @@ void stretch(std::vector<Module>& strip, float length) {
 }
 
 /// Modules of a strip's rooms (codes in draw order).
-std::vector<Module> makeModules(const std::vector<char>& codes, Rng& rng, double twinShare) {
+std::vector<Module> makeModules(const std::vector<char>& codes, std::mt19937_64& rng, double twinShare) {
   std::vector<Module> mods;
   std::vector<char> small;
   const bool hasD = std::count(codes.begin(), codes.end(), 'd') > 0;
@@ -197,11 +180,11 @@ std::vector<Module> makeModules(const std::vector<char>& codes, Rng& rng, double
     if ((c == 'd' && hasD) || (c == 'e' && hasE)) continue;  // placed with k / l
     if (c == 'k' && hasD) {
       Module m{sliceFor('k', rng), sliceFor('d', rng)};
-      if (rng.chance(0.5)) std::swap(m[0], m[1]);
+      if (chance53(rng, 0.5)) std::swap(m[0], m[1]);
       mods.push_back(m);
     } else if (c == 'l' && hasE) {
       Module m{sliceFor('e', rng), sliceFor('l', rng)};
-      if (rng.chance(0.5)) std::swap(m[0], m[1]);
+      if (chance53(rng, 0.5)) std::swap(m[0], m[1]);
       mods.push_back(m);
     } else {
       mods.push_back(Module{sliceFor(c, rng)});
@@ -235,7 +218,7 @@ std::vector<Module> makeModules(const std::vector<char>& codes, Rng& rng, double
   auto attach = [&](Slice col, std::pair<int, int> host) {
     Module& m = mods[size_t(host.first)];
     const bool first = host.second == 0, last = host.second + 1 == int(m.size());
-    const bool after = last && (!first || rng.chance(0.5));
+    const bool after = last && (!first || chance53(rng, 0.5));
     col.hostSide = after ? -1 : +1;
     m.insert(m.begin() + host.second + (after ? 1 : 0), col);
     hasColumn[size_t(host.first)] = true;
@@ -275,7 +258,7 @@ std::vector<Module> makeModules(const std::vector<char>& codes, Rng& rng, double
   for (size_t m = 0; m < mods.size(); ++m) {
     if (mods[m].size() == 1 && mods[m][0].front == 'b' && mods[m][0].back == 0) plain.push_back(m);
   }
-  if (plain.size() >= 2 && rng.chance(twinShare)) {
+  if (plain.size() >= 2 && chance53(rng, twinShare)) {
     Slice a = mods[plain[0]][0];
     a.nom = 0.5f * (a.nom + mods[plain[1]][0].nom);
     a.twin = true;
@@ -336,7 +319,7 @@ bool contains(const std::vector<Module>& strip, char code) {
 // Room lists.
 
 /// Private rooms (bedrooms and their satellites) of a one-floor house or an upper floor.
-std::vector<char> privateRooms(int count, Rng& rng, bool upper) {
+std::vector<char> privateRooms(int count, std::mt19937_64& rng, bool upper) {
   std::vector<char> v;
   auto n = [&](char c) { return int(std::count(v.begin(), v.end(), c)); };
   if (count >= 1) v.push_back('b');
@@ -360,7 +343,7 @@ std::vector<char> privateRooms(int count, Rng& rng, bool upper) {
       v.push_back('o');
       continue;
     }
-    double r = rng.uniform() * total;
+    double r = unit53(rng) * total;
     size_t k = 0;
     while (k + 1 < std::size(w) && r >= w[k]) r -= w[k++];
     v.push_back(codes[k]);
@@ -369,7 +352,7 @@ std::vector<char> privateRooms(int count, Rng& rng, bool upper) {
 }
 
 /// Ground-floor rooms of a two-floor house besides the stairs region.
-std::vector<char> groundRooms(int count, Rng& rng) {
+std::vector<char> groundRooms(int count, std::mt19937_64& rng) {
   std::vector<char> v{'l', 'k', 'd'};
   const char pool[] = {'e', 'o', 'f', 't', 'j', 'a', 'b', 'c'};
   const double weight[] = {1.2, 1.0, 0.8, 1.0, 1.0, 0.6, 0.5, 0.7};
@@ -381,7 +364,7 @@ std::vector<char> groundRooms(int count, Rng& rng) {
       v.push_back('o');
       continue;
     }
-    double r = rng.uniform() * total;
+    double r = unit53(rng) * total;
     size_t pick = 0;
     for (size_t k = 0; k < std::size(pool); ++k) {
       if (used[k]) continue;
@@ -456,16 +439,16 @@ struct Adjacency {
 
 class Planner {
  public:
-  Planner(const HouseOptions& o, Rng& rng) : opt_(o), rng_(rng) {}
+  Planner(const HouseOptions& o, std::mt19937_64& rng) : opt_(o), rng_(rng) {}
 
   HousePlan run() {
     validate();
-    const bool two = rng_.chance(opt_.twoFloorShare) && opt_.maxRooms >= 10;
+    const bool two = chance53(rng_, opt_.twoFloorShare) && opt_.maxRooms >= 10;
     const int lo = two ? std::max(opt_.minRooms, 10) : opt_.minRooms;
-    const int rooms = rng_.uniformInt(lo, opt_.maxRooms);
-    const float c0 = rng_.uniform(opt_.minCeiling, opt_.maxCeiling);
-    const float c1 = rng_.uniform(opt_.minCeiling, opt_.maxCeiling);
-    const float slab = rng_.uniform(0.25f, 0.3f);
+    const int rooms = uniformInt(rng_, lo, opt_.maxRooms);
+    const float c0 = uniform53(rng_, opt_.minCeiling, opt_.maxCeiling);
+    const float c1 = uniform53(rng_, opt_.minCeiling, opt_.maxCeiling);
+    const float slab = uniform53(rng_, 0.25f, 0.3f);
     for (int attempt = 0; attempt <= kAttempts; ++attempt) {
       relaxed_ = attempt == kAttempts;
       plan_ = HousePlan{};
@@ -516,15 +499,7 @@ class Planner {
 
   float stripDepth(const std::vector<Module>& a, const std::vector<Module>& b) {
     const bool living = contains(a, 'l') || contains(b, 'l') || contains(a, 'f') || contains(b, 'f');
-    return living ? rng_.uniform(4.2f, 4.8f) : rng_.uniform(3.5f, 4.4f);
-  }
-
-  /// Shuffles a strip's modules, keeping the first `keep` in place.
-  void shuffle(std::vector<Module>& strip, size_t keep) {
-    for (size_t i = strip.size(); i > keep + 1; --i) {
-      const size_t j = keep + size_t(rng_.uniformInt(0, int(i - keep) - 1));
-      std::swap(strip[i - 1], strip[j]);
-    }
+    return living ? uniform53(rng_, 4.2f, 4.8f) : uniform53(rng_, 3.5f, 4.4f);
   }
 
   /// Lays a strip's modules along x from x0, y in [y0, y1]; the band is at y1 (south strip) or
@@ -545,7 +520,7 @@ class Planner {
           cells[k].push_back(r);
           continue;
         }
-        const float bd = std::clamp(rng_.uniform(s.backLo, s.backHi), 1.45f, std::max(1.45f, depth - 1.45f));
+        const float bd = std::clamp(uniform53(rng_, s.backLo, s.backHi), 1.45f, std::max(1.45f, depth - 1.45f));
         int f, b;
         if (bandAtY1) {
           f = addRoom(s.front, level, {xa, y0 + bd, xb, y1}, 1);
@@ -579,8 +554,8 @@ class Planner {
   // exterior.
   bool layoutOneFloor(int rooms) {
     std::vector<char> pub{'l', 'k'};
-    if (rooms >= 7 || rng_.chance(0.5)) pub.push_back('d');
-    if (rooms >= 9 && rng_.chance(0.5)) pub.push_back('e');
+    if (rooms >= 7 || chance53(rng_, 0.5)) pub.push_back('d');
+    if (rooms >= 9 && chance53(rng_, 0.5)) pub.push_back('e');
     const bool hasD = std::count(pub.begin(), pub.end(), 'd') > 0;
     const bool hasE = std::count(pub.begin(), pub.end(), 'e') > 0;
     const int privateCount = rooms - int(pub.size()) - 1;
@@ -588,10 +563,10 @@ class Planner {
     std::vector<Module> mods = makeModules(priv, rng_, opt_.ambiguityShare);
     Module kd{sliceFor('k', rng_)};
     if (hasD) kd.push_back(sliceFor('d', rng_));
-    if (rng_.chance(0.5)) std::reverse(kd.begin(), kd.end());
+    if (chance53(rng_, 0.5)) std::reverse(kd.begin(), kd.end());
     Module le{sliceFor('l', rng_)};
     if (hasE) {
-      if (rng_.chance(0.5)) le.insert(le.begin(), sliceFor('e', rng_)); else le.push_back(sliceFor('e', rng_));
+      if (chance53(rng_, 0.5)) le.insert(le.begin(), sliceFor('e', rng_)); else le.push_back(sliceFor('e', rng_));
     }
     // Variant 0: the private rooms alone in the strips; 1: the living room (+ entry) joins them
     // and kitchen / dining form the wing's two rows; 2: kitchen (+ dining) joins them.
@@ -611,19 +586,19 @@ class Planner {
       length = std::clamp(options[0].nom, options[0].lo, options[0].hi);
       moved = variant;
       // A moved module (module 0) leads its strip, next to the wing.
-      shuffle(south, moved > 0 && !(options[0].mask & 1u) ? 1 : 0);
-      shuffle(north, moved > 0 && (options[0].mask & 1u) ? 1 : 0);
+      shuffleVector(rng_, south, moved > 0 && !(options[0].mask & 1u) ? 1 : 0);
+      shuffleVector(rng_, north, moved > 0 && (options[0].mask & 1u) ? 1 : 0);
     }
     const bool twoStrips = moved >= 0;
     if (!twoStrips) {
       south = mods;
       north.clear();
-      shuffle(south, 0);
+      shuffleVector(rng_, south, 0);
       length = sums(south).nom;
     }
     stretch(south, length);
     if (twoStrips) stretch(north, length);
-    const float hw = rng_.uniform(1.2f, 1.5f);
+    const float hw = uniform53(rng_, 1.2f, 1.5f);
     const float dS = stripDepth(south, {});
     const float dN = twoStrips ? stripDepth(north, {}) : 0.0f;
     const float D = dS + hw + dN;
@@ -644,7 +619,7 @@ class Planner {
         two = {codesOf(le), codesOf(kd)};
       } else if (moved == 1) {
         two = {{'k'}, {'d'}};
-        if (rng_.chance(0.5)) std::swap(two[0], two[1]);
+        if (chance53(rng_, 0.5)) std::swap(two[0], two[1]);
       } else {
         two = {{'l'}};
         if (hasE) two = {{'l'}, {'e'}};
@@ -652,7 +627,7 @@ class Planner {
       if (two.size() == 1) {
         rows.push_back(Row{0, D, two[0]});
       } else {
-        const float yb = rng_.chance(0.5) ? dS : dS + hw;
+        const float yb = chance53(rng_, 0.5) ? dS : dS + hw;
         const bool firstSouth = yb >= D - yb;
         rows.push_back(Row{0, yb, firstSouth ? two[0] : two[1]});
         rows.push_back(Row{yb, D, firstSouth ? two[1] : two[0]});
@@ -662,7 +637,7 @@ class Planner {
       std::vector<char> row{'l'};
       if (hasD) row.push_back('d');
       row.push_back('k');
-      if (rng_.chance(0.5)) std::reverse(row.begin(), row.end());
+      if (chance53(rng_, 0.5)) std::reverse(row.begin(), row.end());
       if (hasE) {
         if (row.front() == 'l') row.insert(row.begin(), 'e'); else row.push_back('e');
       }
@@ -670,10 +645,10 @@ class Planner {
     }
     auto area = [&](char c) {
       switch (c) {
-        case 'l': return rng_.uniform(22.0f, 30.0f);
-        case 'k': return hasD ? rng_.uniform(11.0f, 15.0f) : rng_.uniform(15.0f, 20.0f);
-        case 'd': return rng_.uniform(11.0f, 14.0f);
-        default: return rng_.uniform(4.5f, 6.5f);  // e
+        case 'l': return uniform53(rng_, 22.0f, 30.0f);
+        case 'k': return hasD ? uniform53(rng_, 11.0f, 15.0f) : uniform53(rng_, 15.0f, 20.0f);
+        case 'd': return uniform53(rng_, 11.0f, 14.0f);
+        default: return uniform53(rng_, 4.5f, 6.5f);  // e
       }
     };
     std::vector<std::vector<float>> need(rows.size());
@@ -723,9 +698,9 @@ class Planner {
     st.present = true;
     st.risers = int(std::ceil(H / 0.19f));
     st.rise = H / float(st.risers);
-    st.tread = rng_.uniform(0.28f, 0.30f);
-    const float laneW = rng_.uniform(1.0f, 1.2f);
-    const float walk = rng_.uniform(0.95f, 1.1f);
+    st.tread = uniform53(rng_, 0.28f, 0.30f);
+    const float laneW = uniform53(rng_, 1.0f, 1.2f);
+    const float walk = uniform53(rng_, 0.95f, 1.1f);
     const float run = float(st.risers - 1) * st.tread;
     const float landing = 1.0f;
     const float minLength = 2 * h + 2 * landing + run + 0.2f;
@@ -753,7 +728,7 @@ class Planner {
     split(gMods, bg->mask, gS, gN);
     split(uMods, bu->mask, uS, uN);
     for (auto* s : {&gS, &gN, &uS, &uN}) {
-      shuffle(*s, 0);
+      shuffleVector(rng_, *s, 0);
       stretch(*s, length);
     }
     const float dS = stripDepth(gS, uS);
@@ -771,7 +746,7 @@ class Planner {
     const float yc = dS + 0.5f * bw;
     st.y0 = yc - 0.5f * laneW;
     st.y1 = yc + 0.5f * laneW;
-    st.x0 = rng_.uniform(h + landing + 0.1f, length - h - landing - 0.1f - run);
+    st.x0 = uniform53(rng_, h + landing + 0.1f, length - h - landing - 0.1f - run);
     plan_.stairs = st;
     return true;
   }
@@ -855,10 +830,10 @@ class Planner {
   }
 
   float doorWidth(char a, char b) {
-    if (isOpenPlan(a) && isOpenPlan(b)) return rng_.uniform(1.0f, 1.2f);
+    if (isOpenPlan(a) && isOpenPlan(b)) return uniform53(rng_, 1.0f, 1.2f);
     const char* small = "catj";
     if (std::strchr(small, a) || std::strchr(small, b)) return kMinDoor;
-    return rng_.uniform(0.9f, 1.0f);
+    return uniform53(rng_, 0.9f, 1.0f);
   }
 
   bool placeDoorways() {
@@ -937,7 +912,7 @@ class Planner {
     for (size_t e = 0; e < adj.size() && extra < 2; ++e) {
       if (used[e] || adj[e].weight > 1.5f) continue;
       if (!isThrough(R[size_t(adj[e].a)].code) || !isThrough(R[size_t(adj[e].b)].code)) continue;
-      if (rng_.chance(0.35)) {
+      if (chance53(rng_, 0.35)) {
         used[e] = true;
         ++extra;
       }
@@ -1001,18 +976,18 @@ class Planner {
     const bool cornerLo = near(a.s0, a.alongX ? L.x0 : L.y0), cornerHi = near(a.s1, a.alongX ? L.x1 : L.y1);
     const float slack = len - 2 * margin - w;
     if (!open && (cornerLo || cornerHi)) {
-      const bool lo = cornerLo && (!cornerHi || rng_.chance(0.5));
-      const float jitter = rng_.uniform(0.0f, std::min(0.2f, slack));
+      const bool lo = cornerLo && (!cornerHi || chance53(rng_, 0.5));
+      const float jitter = uniform53(rng_, 0.0f, std::min(0.2f, slack));
       d.u0 = lo ? a.s0 + margin + jitter : a.s1 - margin - jitter - w;
       d.hingeAtU0 = lo;
     } else {
-      d.u0 = rng_.uniform(a.s0 + margin, a.s1 - margin - w);
-      d.hingeAtU0 = rng_.chance(0.5);
+      d.u0 = uniform53(rng_, a.s0 + margin, a.s1 - margin - w);
+      d.hingeAtU0 = chance53(rng_, 0.5);
     }
     d.u1 = d.u0 + w;
     d.leaf = !open && margin >= kDoorMargin - kEps &&
-             rng_.chance(wet ? std::max(opt_.doorLeafShare, 0.85) : opt_.doorLeafShare);
-    d.openAngle = rng_.uniform(80.0f, 95.0f) * kPi / 180.0f;
+             chance53(rng_, wet ? std::max(opt_.doorLeafShare, 0.85) : opt_.doorLeafShare);
+    d.openAngle = uniform53(rng_, 80.0f, 95.0f) * kPi / 180.0f;
     plan_.doorways.push_back(d);
   }
 
@@ -1093,7 +1068,7 @@ class Planner {
     d.roomB = -1;
     d.alongX = e.alongX;
     d.line = e.line;
-    d.u0 = rng_.uniform(e.s0 + 0.5f, e.s1 - 0.5f - w);
+    d.u0 = uniform53(rng_, e.s0 + 0.5f, e.s1 - 0.5f - w);
     d.u1 = d.u0 + w;
     d.height = kDoorHeight;
     d.leaf = true;
@@ -1112,7 +1087,7 @@ class Planner {
       const auto edges = exteriorEdges(r);
       for (size_t k = 0; k < edges.size(); ++k) {
         const Edge& e = edges[k];
-        if (k > 0 && !big && !band && !rng_.chance(0.5)) continue;
+        if (k > 0 && !big && !band && !chance53(rng_, 0.5)) continue;
         float a = e.s0 + 0.45f, b = e.s1 - 0.45f;
         // Keep clear of the front door.
         for (const auto& d : plan_.doorways) {
@@ -1130,12 +1105,12 @@ class Planner {
         if (band && e.alongX) count = std::max(1, int(usable / 3.0f));
         const float part = usable / float(count);
         for (int i = 0; i < count; ++i) {
-          float w = wet ? rng_.uniform(0.6f, 0.8f) : rng_.uniform(1.0f, 1.8f);
+          float w = wet ? uniform53(rng_, 0.6f, 0.8f) : uniform53(rng_, 1.0f, 1.8f);
           w = std::min(w, part - 0.2f);
           if (w < 0.55f) continue;
           const float c0 = a + part * (float(i) + 0.5f);
           const float jitter = std::min(0.15f, 0.5f * (part - w) - 0.05f);
-          const float c = c0 + (jitter > 0 ? rng_.uniform(-jitter, jitter) : 0.0f);
+          const float c = c0 + (jitter > 0 ? uniform53(rng_, -jitter, jitter) : 0.0f);
           PlanWindow win;
           win.level = r.level;
           win.room = r.index;
@@ -1144,7 +1119,7 @@ class Planner {
           win.u0 = c - 0.5f * w;
           win.u1 = c + 0.5f * w;
           win.head = std::min(kDoorHeight + 0.05f, ceiling - 0.25f);
-          win.sill = wet ? 1.3f : r.code == 'k' ? 1.05f : rng_.uniform(0.8f, 0.95f);
+          win.sill = wet ? 1.3f : r.code == 'k' ? 1.05f : uniform53(rng_, 0.8f, 0.95f);
           plan_.windows.push_back(win);
         }
       }
@@ -1152,7 +1127,7 @@ class Planner {
   }
 
   const HouseOptions& opt_;
-  Rng& rng_;
+  std::mt19937_64& rng_;
   HousePlan plan_;
   std::vector<int> cell_;  ///< per room: 0 spans its strip, 1 front cell, 2 back cell
   bool relaxed_ = false;
@@ -1212,11 +1187,11 @@ void addOrientedBox(MeshBuilder& mb, const Vec3f& c, const Vec3f& u, const Vec3f
 
 class Builder {
  public:
-  Builder(const HousePlan& plan, const HouseOptions& opt, Rng& rng, Scene& scene)
+  Builder(const HousePlan& plan, const HouseOptions& opt, std::mt19937_64& rng, Scene& scene)
       : plan_(plan), opt_(opt), rng_(rng), s_(scene), mb_(scene), h_(0.5f * plan.wallThickness) {}
 
   void run() {
-    style_ = makeHouseStyle(rng_.engine(), mb_);
+    style_ = makeHouseStyle(rng_, mb_);
     chooseLooks();
     collectOpenings();
     metadata();
@@ -1235,13 +1210,13 @@ class Builder {
 
   int pick(const std::vector<int>& v, int fallback) {
     if (v.empty()) return fallback;
-    return v[size_t(rng_.uniformInt(0, int(v.size()) - 1))];
+    return pickOne(rng_, v);
   }
 
   void chooseLooks() {
     const int paintDefault = style_.ceiling;
-    const bool carpetBedrooms = rng_.chance(0.6);
-    const bool marbleEntry = rng_.chance(0.7);
+    const bool carpetBedrooms = chance53(rng_, 0.6);
+    const bool marbleEntry = chance53(rng_, 0.7);
     looks_.resize(plan_.rooms.size());
     for (const auto& r : plan_.rooms) {
       Look& l = looks_[size_t(r.index)];
@@ -1252,7 +1227,7 @@ class Builder {
       } else if (c == 'e') {
         l.floor = marbleEntry ? style_.floorMarble : style_.floorTile;
       } else if (c == 'b' || c == 'o' || c == 'c') {
-        l.floor = (carpetBedrooms || rng_.chance(0.2)) ? style_.floorCarpet : style_.floorWood;
+        l.floor = (carpetBedrooms || chance53(rng_, 0.2)) ? style_.floorCarpet : style_.floorWood;
       } else {
         l.floor = style_.floorWood;
       }
@@ -1552,7 +1527,7 @@ class Builder {
 
   void furnish() {
     std::vector<uint64_t> seeds(plan_.rooms.size());
-    for (auto& x : seeds) x = rng_.engine()();
+    for (auto& x : seeds) x = rng_();
     for (const auto& r : plan_.rooms) {
       const Level& lv = plan_.levels[size_t(r.level)];
       RoomSpace sp;
@@ -1613,7 +1588,7 @@ class Builder {
 
   const HousePlan& plan_;
   const HouseOptions& opt_;
-  Rng& rng_;
+  std::mt19937_64& rng_;
   Scene& s_;
   MeshBuilder mb_;
   float h_;
@@ -1627,12 +1602,12 @@ class Builder {
 std::string defaultScanName(uint64_t seed) { return "house" + std::to_string(seed); }
 
 HousePlan planHouse(const HouseOptions& options) {
-  Rng rng(options.seed);
+  std::mt19937_64 rng(options.seed);
   return Planner(options, rng).run();
 }
 
 std::shared_ptr<const Scene> generateHouse(const HouseOptions& options) {
-  Rng rng(options.seed);
+  std::mt19937_64 rng(options.seed);
   const HousePlan plan = Planner(options, rng).run();
   auto scene = std::make_shared<Scene>();
   scene->name = plan.scan;

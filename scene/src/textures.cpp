@@ -5,17 +5,13 @@
 #include <cstdint>
 #include <string>
 
+#include "random.h"
+
 namespace justask::scene {
 
 namespace {
 
 constexpr float kPi = 3.14159265358979f;
-
-// Random draws that depend only on the mt19937_64 sequence (the standard fixes it), not on the
-// library's distributions, so textures are the same everywhere.
-float u01(std::mt19937_64& r) { return float(r() >> 40) * (1.0f / 16777216.0f); }
-float uni(std::mt19937_64& r, float a, float b) { return a + (b - a) * u01(r); }
-int randInt(std::mt19937_64& r, int lo, int hi) { return lo + int(r() % uint64_t(hi - lo + 1)); }
 
 struct Rgb {
   float r = 0, g = 0, b = 0;
@@ -107,13 +103,11 @@ class Image {
   std::shared_ptr<Texture> t_;
 };
 
-uint32_t seedOf(std::mt19937_64& rng) { return uint32_t(rng() >> 32); }
-
 // Pixel noise in [-1, 1] that repeats with the texture (integer pixel coordinates).
 float grain(int x, int y, uint32_t seed) { return 2.0f * hashF(uint32_t(x), uint32_t(y), seed) - 1.0f; }
 
 Rgb woodColor(std::mt19937_64& rng) {
-  return hsv(uni(rng, 0.05f, 0.1f), uni(rng, 0.4f, 0.7f), uni(rng, 0.3f, 0.82f));
+  return hsv(uniform24(rng, 0.05f, 0.1f), uniform24(rng, 0.4f, 0.7f), uniform24(rng, 0.3f, 0.82f));
 }
 
 // Wood grain along u: rings across v, distorted by noise, plus fine streaks along the grain.
@@ -127,17 +121,17 @@ Rgb woodAt(float u, float v, int x, int y, const Rgb& base, int rings, float dis
 }
 
 std::shared_ptr<Texture> woodTexture(std::mt19937_64& rng, int size, const Rgb& base) {
-  const int rings = randInt(rng, 5, 12);
-  const float distortion = uni(rng, 0.25f, 0.7f);
-  const Noise n{seedOf(rng)};
-  const uint32_t s = seedOf(rng);
+  const int rings = uniformInt(rng, 5, 12);
+  const float distortion = uniform24(rng, 0.25f, 0.7f);
+  const Noise n{seed32(rng)};
+  const uint32_t s = seed32(rng);
   return Image(size, "wood").fill([&](int x, int y, float u, float v) {
     return woodAt(u, v, x, y, base, rings, distortion, n, s);
   });
 }
 
 std::shared_ptr<Texture> plankTexture(std::mt19937_64& rng, int size, const Rgb& base) {
-  const int planks = randInt(rng, 4, 7);  // 1 m / planks wide
+  const int planks = uniformInt(rng, 4, 7);  // 1 m / planks wide
   struct Plank {
     float shade, joint;
     Noise noise;
@@ -145,10 +139,10 @@ std::shared_ptr<Texture> plankTexture(std::mt19937_64& rng, int size, const Rgb&
   };
   std::vector<Plank> p;
   for (int k = 0; k < planks; ++k) {
-    p.push_back({uni(rng, 0.84f, 1.12f), u01(rng), Noise{seedOf(rng)}, randInt(rng, 2, 4)});
+    p.push_back({uniform24(rng, 0.84f, 1.12f), unit24(rng), Noise{seed32(rng)}, uniformInt(rng, 2, 4)});
   }
-  const float distortion = uni(rng, 0.2f, 0.5f);
-  const uint32_t s = seedOf(rng);
+  const float distortion = uniform24(rng, 0.2f, 0.5f);
+  const uint32_t s = seed32(rng);
   const float px = 1.0f / float(size);
   return Image(size, "planks").fill([&](int x, int y, float u, float v) {
     const float pv = v * float(planks);
@@ -165,11 +159,11 @@ std::shared_ptr<Texture> plankTexture(std::mt19937_64& rng, int size, const Rgb&
 std::shared_ptr<Texture> tileTexture(std::mt19937_64& rng, int size, int tiles, const Rgb& base, const Rgb& grout,
                                      bool checker) {
   const Rgb second = checker ? base * 0.35f + Rgb{0.05f, 0.05f, 0.05f} : base;
-  const float groutPx = std::max(1.5f, uni(rng, 1.5f, 3.0f) * float(size) / 256.0f);
+  const float groutPx = std::max(1.5f, uniform24(rng, 1.5f, 3.0f) * float(size) / 256.0f);
   std::vector<float> shade;
-  for (int k = 0; k < tiles * tiles; ++k) shade.push_back(uni(rng, 0.95f, 1.04f));
-  const Noise n{seedOf(rng)};
-  const uint32_t s = seedOf(rng);
+  for (int k = 0; k < tiles * tiles; ++k) shade.push_back(uniform24(rng, 0.95f, 1.04f));
+  const Noise n{seed32(rng)};
+  const uint32_t s = seed32(rng);
   const float tilePx = float(size) / float(tiles);
   return Image(size, "tile").fill([&](int x, int y, float u, float v) {
     const int tx = std::min(tiles - 1, int(u * float(tiles))), ty = std::min(tiles - 1, int(v * float(tiles)));
@@ -184,9 +178,9 @@ std::shared_ptr<Texture> tileTexture(std::mt19937_64& rng, int size, int tiles, 
 }
 
 std::shared_ptr<Texture> carpetTexture(std::mt19937_64& rng, int size, const Rgb& base) {
-  const Noise n{seedOf(rng)};
-  const uint32_t s = seedOf(rng);
-  const float mottle = uni(rng, 0.06f, 0.14f);
+  const Noise n{seed32(rng)};
+  const uint32_t s = seed32(rng);
+  const float mottle = uniform24(rng, 0.06f, 0.14f);
   return Image(size, "carpet").fill([&](int x, int y, float u, float v) {
     const float loops = 0.5f + 0.5f * std::sin(2.0f * kPi * (u + v) * float(size / 4));
     return base * (0.9f + mottle * (n.fbm(u, v, 4, 4, 4) - 0.5f) * 2.0f + 0.1f * grain(x, y, s) + 0.03f * loops);
@@ -194,21 +188,21 @@ std::shared_ptr<Texture> carpetTexture(std::mt19937_64& rng, int size, const Rgb
 }
 
 std::shared_ptr<Texture> paintTexture(std::mt19937_64& rng, int size, const Rgb& base) {
-  const Noise n{seedOf(rng)};
-  const uint32_t s = seedOf(rng);
+  const Noise n{seed32(rng)};
+  const uint32_t s = seed32(rng);
   return Image(size, "paint").fill([&](int x, int y, float u, float v) {
     return base * (0.985f + 0.03f * n.fbm(u, v, 3, 3, 4) + 0.006f * grain(x, y, s));
   });
 }
 
 std::shared_ptr<Texture> fabricTexture(std::mt19937_64& rng, int size, const Rgb& base) {
-  const int thread = size >= 256 ? randInt(rng, 1, 2) * 4 : std::max(2, size / 64);  // px
-  const Rgb weft = (u01(rng) < 0.4f) ? hsv(u01(rng), uni(rng, 0.2f, 0.5f), uni(rng, 0.3f, 0.8f)) : base * 0.82f;
-  const bool stripes = u01(rng) < 0.3f;
-  const int stripePeriod = randInt(rng, 2, 4);  // stripes per texture
-  const Rgb stripe = hsv(u01(rng), uni(rng, 0.2f, 0.6f), uni(rng, 0.3f, 0.9f));
-  const Noise n{seedOf(rng)};
-  const uint32_t s = seedOf(rng);
+  const int thread = size >= 256 ? uniformInt(rng, 1, 2) * 4 : std::max(2, size / 64);  // px
+  const Rgb weft = (unit24(rng) < 0.4f) ? hsv(unit24(rng), uniform24(rng, 0.2f, 0.5f), uniform24(rng, 0.3f, 0.8f)) : base * 0.82f;
+  const bool stripes = unit24(rng) < 0.3f;
+  const int stripePeriod = uniformInt(rng, 2, 4);  // stripes per texture
+  const Rgb stripe = hsv(unit24(rng), uniform24(rng, 0.2f, 0.6f), uniform24(rng, 0.3f, 0.9f));
+  const Noise n{seed32(rng)};
+  const uint32_t s = seed32(rng);
   const int t = thread;
   return Image(size, "fabric").fill([&](int x, int y, float u, float v) {
     const bool warpUp = ((x / t) + (y / t)) % 2 == 0;
@@ -221,10 +215,10 @@ std::shared_ptr<Texture> fabricTexture(std::mt19937_64& rng, int size, const Rgb
 }
 
 std::shared_ptr<Texture> marbleTexture(std::mt19937_64& rng, int size, const Rgb& base, const Rgb& vein) {
-  const int fx = randInt(rng, 1, 2), fy = randInt(rng, 0, 2);
-  const float turbulence = uni(rng, 0.8f, 1.6f), sharp = uni(rng, 6.0f, 18.0f);
-  const Noise n{seedOf(rng)}, n2{seedOf(rng)};
-  const uint32_t s = seedOf(rng);
+  const int fx = uniformInt(rng, 1, 2), fy = uniformInt(rng, 0, 2);
+  const float turbulence = uniform24(rng, 0.8f, 1.6f), sharp = uniform24(rng, 6.0f, 18.0f);
+  const Noise n{seed32(rng)}, n2{seed32(rng)};
+  const uint32_t s = seed32(rng);
   return Image(size, "marble").fill([&](int x, int y, float u, float v) {
     const float t = float(fx) * u + float(fy) * v + turbulence * n.fbm(u, v, 3, 3, 5);
     const float v1 = std::pow(1.0f - std::abs(std::sin(2.0f * kPi * t)), sharp);
@@ -236,12 +230,12 @@ std::shared_ptr<Texture> marbleTexture(std::mt19937_64& rng, int size, const Rgb
 }
 
 std::shared_ptr<Texture> brickTexture(std::mt19937_64& rng, int size, const Rgb& base) {
-  const int rows = 2 * randInt(rng, 6, 8), perRow = 4;  // bricks about 0.25 m x 0.07 m
-  const Rgb mortar = hsv(0.08f, 0.08f, uni(rng, 0.55f, 0.8f));
+  const int rows = 2 * uniformInt(rng, 6, 8), perRow = 4;  // bricks about 0.25 m x 0.07 m
+  const Rgb mortar = hsv(0.08f, 0.08f, uniform24(rng, 0.55f, 0.8f));
   std::vector<float> shade;
-  for (int k = 0; k < rows * perRow; ++k) shade.push_back(uni(rng, 0.78f, 1.15f));
-  const Noise n{seedOf(rng)};
-  const uint32_t s = seedOf(rng);
+  for (int k = 0; k < rows * perRow; ++k) shade.push_back(uniform24(rng, 0.78f, 1.15f));
+  const Noise n{seed32(rng)};
+  const uint32_t s = seed32(rng);
   const float rowPx = float(size) / float(rows), brickPx = float(size) / float(perRow);
   const float mortarPx = std::max(1.5f, 3.0f * float(size) / 256.0f);
   return Image(size, "brick").fill([&](int x, int y, float u, float v) {
@@ -257,24 +251,24 @@ std::shared_ptr<Texture> brickTexture(std::mt19937_64& rng, int size, const Rgb&
 }
 
 std::shared_ptr<Texture> paintingTexture(std::mt19937_64& rng, int size) {
-  const float hue = u01(rng);
+  const float hue = unit24(rng);
   std::vector<Rgb> palette;
   for (int k = 0; k < 5; ++k) {
-    palette.push_back(hsv(hue + uni(rng, -0.25f, 0.25f) + (k % 2) * 0.5f, uni(rng, 0.3f, 0.9f), uni(rng, 0.25f, 0.95f)));
+    palette.push_back(hsv(hue + uniform24(rng, -0.25f, 0.25f) + (k % 2) * 0.5f, uniform24(rng, 0.3f, 0.9f), uniform24(rng, 0.25f, 0.95f)));
   }
-  const int style = randInt(rng, 0, 2);
-  const Noise n{seedOf(rng)};
+  const int style = uniformInt(rng, 0, 2);
+  const Noise n{seed32(rng)};
   if (style == 0) {  // landscape: sky, sun, hills, ground
-    const float sunX = uni(rng, 0.15f, 0.85f), sunY = uni(rng, 0.12f, 0.35f), sunR = uni(rng, 0.05f, 0.1f);
+    const float sunX = uniform24(rng, 0.15f, 0.85f), sunY = uniform24(rng, 0.12f, 0.35f), sunR = uniform24(rng, 0.05f, 0.1f);
     float amp[3], freq[3], phase[3];
     for (int k = 0; k < 3; ++k) {
-      amp[k] = uni(rng, 0.03f, 0.1f);
-      freq[k] = uni(rng, 1.0f, 4.0f);
-      phase[k] = uni(rng, 0.0f, 6.28f);
+      amp[k] = uniform24(rng, 0.03f, 0.1f);
+      freq[k] = uniform24(rng, 1.0f, 4.0f);
+      phase[k] = uniform24(rng, 0.0f, 6.28f);
     }
-    const Rgb sky0 = hsv(uni(rng, 0.5f, 0.65f), uni(rng, 0.2f, 0.6f), uni(rng, 0.7f, 1.0f));
-    const Rgb sky1 = hsv(uni(rng, 0.0f, 0.15f), uni(rng, 0.2f, 0.6f), uni(rng, 0.7f, 1.0f));
-    const Rgb sun = hsv(uni(rng, 0.1f, 0.16f), 0.6f, 1.0f);
+    const Rgb sky0 = hsv(uniform24(rng, 0.5f, 0.65f), uniform24(rng, 0.2f, 0.6f), uniform24(rng, 0.7f, 1.0f));
+    const Rgb sky1 = hsv(uniform24(rng, 0.0f, 0.15f), uniform24(rng, 0.2f, 0.6f), uniform24(rng, 0.7f, 1.0f));
+    const Rgb sun = hsv(uniform24(rng, 0.1f, 0.16f), 0.6f, 1.0f);
     return Image(size, "painting").fill([&](int, int, float u, float v) {
       // v = 0 is the top row.
       for (int k = 2; k >= 0; --k) {
@@ -287,7 +281,7 @@ std::shared_ptr<Texture> paintingTexture(std::mt19937_64& rng, int size) {
     });
   }
   if (style == 1) {  // colour field: soft horizontal blocks
-    const int blocks = randInt(rng, 2, 3);
+    const int blocks = uniformInt(rng, 2, 3);
     const Rgb bg = palette[0] * 0.6f;
     return Image(size, "painting").fill([&](int, int, float u, float v) {
       const float margin = 0.08f;
@@ -308,10 +302,10 @@ std::shared_ptr<Texture> paintingTexture(std::mt19937_64& rng, int size) {
     Rgb c;
   };
   std::vector<Shape> shapes;
-  const int count = randInt(rng, 4, 10);
+  const int count = uniformInt(rng, 4, 10);
   for (int k = 0; k < count; ++k) {
-    shapes.push_back({u01(rng) < 0.5f, u01(rng), u01(rng), uni(rng, 0.05f, 0.3f), uni(rng, 0.05f, 0.3f),
-                      palette[size_t(randInt(rng, 1, 4))]});
+    shapes.push_back({unit24(rng) < 0.5f, unit24(rng), unit24(rng), uniform24(rng, 0.05f, 0.3f), uniform24(rng, 0.05f, 0.3f),
+                      palette[size_t(uniformInt(rng, 1, 4))]});
   }
   return Image(size, "painting").fill([&](int, int, float u, float v) {
     Rgb c = mix(palette[0], palette[0] * 0.5f, v);
@@ -328,8 +322,8 @@ Rgb tileColor(std::mt19937_64& rng) {
   static const Rgb kTiles[] = {{0.92f, 0.92f, 0.9f}, {0.85f, 0.8f, 0.7f},  {0.6f, 0.68f, 0.74f},
                                {0.7f, 0.42f, 0.3f},  {0.55f, 0.66f, 0.58f}, {0.35f, 0.36f, 0.38f},
                                {0.8f, 0.86f, 0.9f},  {0.9f, 0.85f, 0.78f}};
-  const Rgb c = kTiles[randInt(rng, 0, 7)];
-  return c * uni(rng, 0.9f, 1.05f);
+  const Rgb c = kTiles[uniformInt(rng, 0, 7)];
+  return c * uniform24(rng, 0.9f, 1.05f);
 }
 
 std::shared_ptr<Texture> makeMutable(TextureKind kind, std::mt19937_64& rng, int size) {
@@ -340,26 +334,26 @@ std::shared_ptr<Texture> makeMutable(TextureKind kind, std::mt19937_64& rng, int
       return plankTexture(rng, size, woodColor(rng));
     case TextureKind::Tile: {
       const Rgb base = tileColor(rng);
-      const Rgb grout = hsv(0.1f, 0.05f, uni(rng, 0.35f, 0.85f));
-      const int tiles = 2 * randInt(rng, 1, 3);
-      return tileTexture(rng, size, tiles, base, grout, u01(rng) < 0.25f);
+      const Rgb grout = hsv(0.1f, 0.05f, uniform24(rng, 0.35f, 0.85f));
+      const int tiles = 2 * uniformInt(rng, 1, 3);
+      return tileTexture(rng, size, tiles, base, grout, unit24(rng) < 0.25f);
     }
     case TextureKind::Carpet:
-      return carpetTexture(rng, size, hsv(u01(rng), uni(rng, 0.08f, 0.4f), uni(rng, 0.3f, 0.7f)));
+      return carpetTexture(rng, size, hsv(unit24(rng), uniform24(rng, 0.08f, 0.4f), uniform24(rng, 0.3f, 0.7f)));
     case TextureKind::Paint:
-      return paintTexture(rng, size, hsv(u01(rng), uni(rng, 0.03f, 0.3f), uni(rng, 0.7f, 0.95f)));
+      return paintTexture(rng, size, hsv(unit24(rng), uniform24(rng, 0.03f, 0.3f), uniform24(rng, 0.7f, 0.95f)));
     case TextureKind::Fabric:
-      return fabricTexture(rng, size, hsv(u01(rng), uni(rng, 0.15f, 0.6f), uni(rng, 0.25f, 0.85f)));
+      return fabricTexture(rng, size, hsv(unit24(rng), uniform24(rng, 0.15f, 0.6f), uniform24(rng, 0.25f, 0.85f)));
     case TextureKind::Marble: {
-      const bool dark = u01(rng) < 0.25f;
-      const Rgb base = dark ? hsv(u01(rng), uni(rng, 0.0f, 0.3f), uni(rng, 0.12f, 0.3f))
-                            : hsv(uni(rng, 0.05f, 0.15f), uni(rng, 0.0f, 0.1f), uni(rng, 0.82f, 0.95f));
+      const bool dark = unit24(rng) < 0.25f;
+      const Rgb base = dark ? hsv(unit24(rng), uniform24(rng, 0.0f, 0.3f), uniform24(rng, 0.12f, 0.3f))
+                            : hsv(uniform24(rng, 0.05f, 0.15f), uniform24(rng, 0.0f, 0.1f), uniform24(rng, 0.82f, 0.95f));
       const Rgb vein = dark ? base * 2.2f + Rgb{0.12f, 0.12f, 0.12f}
-                            : hsv(uni(rng, 0.0f, 0.6f), uni(rng, 0.0f, 0.2f), uni(rng, 0.3f, 0.55f));
+                            : hsv(uniform24(rng, 0.0f, 0.6f), uniform24(rng, 0.0f, 0.2f), uniform24(rng, 0.3f, 0.55f));
       return marbleTexture(rng, size, base, vein);
     }
     case TextureKind::Brick:
-      return brickTexture(rng, size, hsv(uni(rng, 0.0f, 0.06f), uni(rng, 0.45f, 0.7f), uni(rng, 0.4f, 0.65f)));
+      return brickTexture(rng, size, hsv(uniform24(rng, 0.0f, 0.06f), uniform24(rng, 0.45f, 0.7f), uniform24(rng, 0.4f, 0.65f)));
     case TextureKind::Painting:
       return paintingTexture(rng, size);
   }
@@ -402,54 +396,54 @@ HouseStyle makeHouseStyle(std::mt19937_64& rng, MeshBuilder& mb) {
   st.floorCarpet = textured("floor_carpet", makeMutable(TextureKind::Carpet, rng, n));
   st.floorMarble = textured("floor_marble", makeMutable(TextureKind::Marble, rng, n));
   // Walls: three paints of one palette family, plus a tiled bathroom wall.
-  const float wallHue = u01(rng);
+  const float wallHue = unit24(rng);
   for (int k = 0; k < 3; ++k) {
-    const Rgb c = hsv(wallHue + uni(rng, -0.12f, 0.12f) + (k == 2 ? 0.5f : 0.0f), uni(rng, 0.04f, 0.32f),
-                      uni(rng, 0.68f, 0.94f));
+    const Rgb c = hsv(wallHue + uniform24(rng, -0.12f, 0.12f) + (k == 2 ? 0.5f : 0.0f), uniform24(rng, 0.04f, 0.32f),
+                      uniform24(rng, 0.68f, 0.94f));
     st.wallPaints.push_back(textured("wall_paint_" + std::to_string(k), paintTexture(rng, n, c)));
   }
   {
     const Rgb base = tileColor(rng);
-    const Rgb grout = hsv(0.1f, 0.04f, uni(rng, 0.6f, 0.9f));
-    st.bathroomWallTile = textured("wall_tile", tileTexture(rng, n, randInt(rng, 4, 6), base, grout, false));
+    const Rgb grout = hsv(0.1f, 0.04f, uniform24(rng, 0.6f, 0.9f));
+    st.bathroomWallTile = textured("wall_tile", tileTexture(rng, n, uniformInt(rng, 4, 6), base, grout, false));
   }
-  st.ceiling = textured("ceiling", paintTexture(rng, n, hsv(uni(rng, 0.08f, 0.15f), uni(rng, 0.0f, 0.05f), 0.93f)));
+  st.ceiling = textured("ceiling", paintTexture(rng, n, hsv(uniform24(rng, 0.08f, 0.15f), uniform24(rng, 0.0f, 0.05f), 0.93f)));
   // Furniture woods (doors reuse them).
-  const Rgb light = hsv(uni(rng, 0.07f, 0.11f), uni(rng, 0.35f, 0.55f), uni(rng, 0.65f, 0.85f));
-  const Rgb dark = hsv(uni(rng, 0.03f, 0.08f), uni(rng, 0.45f, 0.7f), uni(rng, 0.22f, 0.42f));
+  const Rgb light = hsv(uniform24(rng, 0.07f, 0.11f), uniform24(rng, 0.35f, 0.55f), uniform24(rng, 0.65f, 0.85f));
+  const Rgb dark = hsv(uniform24(rng, 0.03f, 0.08f), uniform24(rng, 0.45f, 0.7f), uniform24(rng, 0.22f, 0.42f));
   st.lightWood = textured("light_wood", woodTexture(rng, n, light));
   st.darkWood = textured("dark_wood", woodTexture(rng, n, dark));
-  const bool paintedDoors = u01(rng) < 0.4f;
-  const Rgb trim = hsv(uni(rng, 0.0f, 1.0f), uni(rng, 0.0f, 0.08f), uni(rng, 0.82f, 0.96f));
-  st.door = paintedDoors ? flat("door", trim) : sharing("door", u01(rng) < 0.5f ? st.lightWood : st.darkWood);
-  st.doorFrame = u01(rng) < 0.6f ? flat("door_frame", trim) : sharing("door_frame", st.darkWood);
+  const bool paintedDoors = unit24(rng) < 0.4f;
+  const Rgb trim = hsv(uniform24(rng, 0.0f, 1.0f), uniform24(rng, 0.0f, 0.08f), uniform24(rng, 0.82f, 0.96f));
+  st.door = paintedDoors ? flat("door", trim) : sharing("door", unit24(rng) < 0.5f ? st.lightWood : st.darkWood);
+  st.doorFrame = unit24(rng) < 0.6f ? flat("door_frame", trim) : sharing("door_frame", st.darkWood);
   st.windowGlass = flat("window_glass", {0.62f, 0.72f, 0.78f});
-  st.windowFrame = flat("window_frame", u01(rng) < 0.7f ? trim : Rgb{0.2f, 0.2f, 0.22f});
-  st.stairs = sharing("stairs", u01(rng) < 0.5f ? st.floorWood : st.darkWood);
-  st.railing = u01(rng) < 0.5f ? flat("railing", {0.15f, 0.15f, 0.16f}) : sharing("railing", st.darkWood);
+  st.windowFrame = flat("window_frame", unit24(rng) < 0.7f ? trim : Rgb{0.2f, 0.2f, 0.22f});
+  st.stairs = sharing("stairs", unit24(rng) < 0.5f ? st.floorWood : st.darkWood);
+  st.railing = unit24(rng) < 0.5f ? flat("railing", {0.15f, 0.15f, 0.16f}) : sharing("railing", st.darkWood);
   // Fabrics.
   for (int k = 0; k < 3; ++k) {
     st.fabrics.push_back(textured("fabric_" + std::to_string(k), makeMutable(TextureKind::Fabric, rng, n)));
   }
-  st.bedding = textured("bedding", fabricTexture(rng, n, hsv(u01(rng), uni(rng, 0.0f, 0.2f), uni(rng, 0.8f, 0.96f))));
+  st.bedding = textured("bedding", fabricTexture(rng, n, hsv(unit24(rng), uniform24(rng, 0.0f, 0.2f), uniform24(rng, 0.8f, 0.96f))));
   st.counterTop = textured("counter_top", makeMutable(TextureKind::Marble, rng, n));
   st.brick = textured("brick", makeMutable(TextureKind::Brick, rng, n));
   for (int k = 0; k < 2; ++k) {
     st.pictures.push_back(textured("picture_" + std::to_string(k), paintingTexture(rng, 128)));
   }
   // Flat materials.
-  st.metal = flat("metal", Rgb{0.62f, 0.63f, 0.65f} * uni(rng, 0.85f, 1.1f));
+  st.metal = flat("metal", Rgb{0.62f, 0.63f, 0.65f} * uniform24(rng, 0.85f, 1.1f));
   st.ceramic = flat("ceramic", {0.93f, 0.93f, 0.92f});
   st.mirror = flat("mirror", {0.78f, 0.82f, 0.85f});
   st.screen = flat("screen", {0.04f, 0.04f, 0.05f});
-  st.plant = flat("plant", hsv(uni(rng, 0.24f, 0.36f), uni(rng, 0.5f, 0.75f), uni(rng, 0.3f, 0.55f)));
-  st.pot = flat("pot", u01(rng) < 0.5f ? hsv(uni(rng, 0.02f, 0.07f), 0.6f, 0.6f) : hsv(u01(rng), 0.2f, 0.8f));
-  st.towel = flat("towel", hsv(u01(rng), uni(rng, 0.1f, 0.5f), uni(rng, 0.6f, 0.95f)));
+  st.plant = flat("plant", hsv(uniform24(rng, 0.24f, 0.36f), uniform24(rng, 0.5f, 0.75f), uniform24(rng, 0.3f, 0.55f)));
+  st.pot = flat("pot", unit24(rng) < 0.5f ? hsv(uniform24(rng, 0.02f, 0.07f), 0.6f, 0.6f) : hsv(unit24(rng), 0.2f, 0.8f));
+  st.towel = flat("towel", hsv(unit24(rng), uniform24(rng, 0.1f, 0.5f), uniform24(rng, 0.6f, 0.95f)));
   st.lamp = flat("lamp", {1.0f, 0.95f, 0.82f});
   for (int k = 0; k < 4; ++k) {
-    st.accents.push_back(flat("accent_" + std::to_string(k), hsv(u01(rng), uni(rng, 0.3f, 0.8f), uni(rng, 0.3f, 0.85f))));
+    st.accents.push_back(flat("accent_" + std::to_string(k), hsv(unit24(rng), uniform24(rng, 0.3f, 0.8f), uniform24(rng, 0.3f, 0.85f))));
   }
-  st.paintedWood = flat("painted_wood", hsv(uni(rng, 0.0f, 1.0f), uni(rng, 0.0f, 0.15f), uni(rng, 0.75f, 0.95f)));
+  st.paintedWood = flat("painted_wood", hsv(uniform24(rng, 0.0f, 1.0f), uniform24(rng, 0.0f, 0.15f), uniform24(rng, 0.75f, 0.95f)));
   st.soil = flat("soil", {0.2f, 0.14f, 0.09f});
   return st;
 }
