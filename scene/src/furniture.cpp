@@ -1,7 +1,7 @@
 // Furniture of the procedural houses. Each item is built in a local frame whose origin is the
 // centre of its footprint on the floor, local +y its front (away from the wall it stands
-// against), metres. A Planner keeps the room's occupied boxes, the wall openings and a 10 cm
-// walkability grid, and finds wall slots / free spots that stay out of keepClear, off other
+// against), metres. A FurniturePlanner keeps the room's occupied boxes, the wall openings and a
+// 10 cm walkability grid, and finds wall slots / free spots that stay out of keepClear, off other
 // furniture (in 3D, so pictures hang above sofas), away from doorways (and windows for tall
 // or wall-mounted things), and that keep every keepClear area reachable for the robot.
 
@@ -377,18 +377,19 @@ struct WallSpec {
   bool longestFirst = false;
 };
 
-/// A wall opening seen from inside the room: the wall it is in, its span along that wall and
-/// the thin strip of floor in front of it.
-struct Opening {
+/// A doorway or window seen from inside the room being furnished: the wall it is in, its span
+/// along that wall and the thin strip of floor in front of it.
+struct RoomOpening {
   int wall = 0;
   float a = 0, b = 0;
   Rect strip;
   bool door = false;
 };
 
-class Planner {
+/// Where the furniture of one room may go: its occupied boxes, openings and walkable floor.
+class FurniturePlanner {
  public:
-  Planner(const RoomSpace& room) : room_(room), walk_(room) {
+  FurniturePlanner(const RoomSpace& room) : room_(room), walk_(room) {
     for (const auto& r : room.wallOpenings) addOpening(r, false);
     for (const auto& r : room.windows) addOpening(r, true);
   }
@@ -496,7 +497,7 @@ class Planner {
     return std::nullopt;
   }
 
-  const std::vector<Opening>& openings() const { return openings_; }
+  const std::vector<RoomOpening>& openings() const { return openings_; }
   const RoomSpace& room() const { return room_; }
 
  private:
@@ -511,7 +512,7 @@ class Planner {
       if (best < 0 || dist[w] < dist[best]) best = w;
     }
     if (best < 0 || dist[best] > 0.5f) return;
-    Opening op;
+    RoomOpening op;
     op.wall = best;
     const float d = 0.12f;
     if (best % 2 == 0) {
@@ -541,7 +542,7 @@ class Planner {
   const RoomSpace& room_;
   WalkGrid walk_;
   std::vector<Occupied> occupied_;
-  std::vector<Opening> openings_;
+  std::vector<RoomOpening> openings_;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -551,7 +552,7 @@ class Furnisher {
  public:
   Furnisher(const RoomSpace& room, const HouseStyle& st, std::mt19937_64& rng, MeshBuilder& mb,
             std::vector<SceneObject>& objects)
-      : room_(room), st_(st), rng_(rng), mb_(mb), objects_(objects), plan_(room) {
+      : room_(room), st_(st), rng_(rng), mb_(mb), objects_(objects), planner_(room) {
     wood_ = chance24(rng_, 0.5f) ? st.lightWood : st.darkWood;
     otherWood_ = wood_ == st.lightWood ? st.darkWood : st.lightWood;
     fabric_ = st.fabrics.empty() ? st.bedding : pickOne(rng_, st.fabrics);
@@ -583,7 +584,7 @@ class Furnisher {
   }
   int accent() { return st_.accents.empty() ? st_.metal : pickOne(rng_, st_.accents); }
   int fabric() { return st_.fabrics.empty() ? st_.bedding : pickOne(rng_, st_.fabrics); }
-  float H() const { return plan_.height(); }
+  float H() const { return planner_.height(); }
   float area() const {
     const Rect& in = room_.interior;
     return (in.x1 - in.x0) * (in.y1 - in.y0);
@@ -599,8 +600,8 @@ class Furnisher {
 
   /// Finds a wall slot for (hx, hy, z0..z1) and occupies it.
   std::optional<Slot> place(WallSpec spec) {
-    auto s = plan_.findWall(spec, rng_);
-    if (s) plan_.occupy(s->foot, spec.z0, spec.z1, spec.mount);
+    auto s = planner_.findWall(spec, rng_);
+    if (s) planner_.occupy(s->foot, spec.z0, spec.z1, spec.mount);
     return s;
   }
   std::optional<Slot> placeSimple(float hx, float hy, float z1, Mount mount, WallSpec::Pref pref = WallSpec::Any,
@@ -1014,8 +1015,8 @@ class Furnisher {
       for (float dy : {0.0f, 0.3f, -0.3f}) {
         const Frame f = Frame::quarter(x + dx, y + dy, room_.floorZ, 0);
         const Rect foot = f.foot(0, 0, r, r);
-        if (!plan_.fits(foot, z0, z1, Mount::Ceiling)) continue;
-        plan_.occupy(foot, z0, z1, Mount::Ceiling);
+        if (!planner_.fits(foot, z0, z1, Mount::Ceiling)) continue;
+        planner_.occupy(foot, z0, z1, Mount::Ceiling);
         auto o = obj("lighting", f);
         o.cyl(0, 0, z1 - 0.02f, 0.06f, 0.02f, 16, st_.paintedWood);
         if (pendant) {
@@ -1038,24 +1039,24 @@ class Furnisher {
   }
 
   void curtains() {
-    for (const auto& op : plan_.openings()) {
+    for (const auto& op : planner_.openings()) {
       if (op.door) continue;
-      const float len = plan_.wallLength(op.wall);
+      const float len = planner_.wallLength(op.wall);
       const float z1 = H() - 0.05f;
       const int mat = fabric();
       const float pw = 0.28f;
       const float ta = std::max(pw * 0.5f + 0.01f, op.a - pw * 0.5f + 0.08f);
       const float tb = std::min(len - pw * 0.5f - 0.01f, op.b + pw * 0.5f - 0.08f);
-      const Frame fa = plan_.wallFrame(op.wall, ta, 0.05f, 0.03f), fb = plan_.wallFrame(op.wall, tb, 0.05f, 0.03f);
+      const Frame fa = planner_.wallFrame(op.wall, ta, 0.05f, 0.03f), fb = planner_.wallFrame(op.wall, tb, 0.05f, 0.03f);
       const Rect a = fa.foot(0, 0, pw * 0.5f, 0.05f), b = fb.foot(0, 0, pw * 0.5f, 0.05f);
-      if (!plan_.fits(a, 0, z1, Mount::Ceiling) || !plan_.fits(b, 0, z1, Mount::Ceiling)) continue;
-      if (!plan_.fits(a, 0, z1, Mount::Low) || !plan_.fits(b, 0, z1, Mount::Low)) continue;
+      if (!planner_.fits(a, 0, z1, Mount::Ceiling) || !planner_.fits(b, 0, z1, Mount::Ceiling)) continue;
+      if (!planner_.fits(a, 0, z1, Mount::Low) || !planner_.fits(b, 0, z1, Mount::Low)) continue;
       const Rect whole{std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1), std::max(a.y1, b.y1)};
       bool clear = true;
       for (const auto& k : room_.keepClear) clear = clear && !overlap(whole, k);
       if (!clear) continue;
-      plan_.occupy(a, 0, z1, Mount::Low);
-      plan_.occupy(b, 0, z1, Mount::Low);
+      planner_.occupy(a, 0, z1, Mount::Low);
+      planner_.occupy(b, 0, z1, Mount::Low);
       // Both panels and the rod in the frame of the first panel.
       auto o = obj("curtain", fa);
       const float span = tb - ta;
@@ -1401,10 +1402,10 @@ class Furnisher {
         s.mount = Mount::Low;
         s.pref = WallSpec::Center;
         s.longestFirst = false;
-        auto slot = plan_.findWall(s, rng_);
+        auto slot = planner_.findWall(s, rng_);
         if (!slot) continue;
         // Asymmetric group (one nightstand): keep the bed centred in its slot anyway.
-        plan_.occupy(slot->foot, 0, 1.2f, Mount::Low);
+        planner_.occupy(slot->foot, 0, 1.2f, Mount::Low);
         bed(*slot, bw, bl, stands);
         pictureAbove(*slot, 1.3f, bw);
         placedBed = true;
@@ -1490,7 +1491,7 @@ class Furnisher {
       s.mount = Mount::Tall;
       s.pref = WallSpec::Corner;
       if (auto slot = place(s)) {
-        const float len = plan_.wallLength(slot->wall);
+        const float len = planner_.wallLength(slot->wall);
         const int corner = slot->t - s.hx < 0.1f ? -1 : (len - slot->t - s.hx < 0.1f ? 1 : 0);
         shower(*slot, s.hx, s.hy, corner);
       }
@@ -1649,18 +1650,18 @@ class Furnisher {
         const float z0 = 1.45f, z1 = std::min(2.2f, hc - 0.05f);
         for (int k = 0; k < n; ++k) {
           const float t = run->t - hx + 0.3f + 0.6f * float(k);
-          const Frame uf = plan_.wallFrame(run->wall, t, 0.17f, 0.01f);
+          const Frame uf = planner_.wallFrame(run->wall, t, 0.17f, 0.01f);
           const Rect foot = uf.foot(0, 0, 0.3f, 0.17f);
           if (k == stove) {
-            if (!plan_.fits(foot, z0 - 0.1f, hc, Mount::Wall)) continue;
-            plan_.occupy(foot, z0 - 0.1f, hc, Mount::Wall);
+            if (!planner_.fits(foot, z0 - 0.1f, hc, Mount::Wall)) continue;
+            planner_.occupy(foot, z0 - 0.1f, hc, Mount::Wall);
             auto o = obj("appliances", uf);
             o.box(0, 0.03f, z0 + 0.15f, 0.3f, 0.14f, 0.1f, st_.metal);
             o.box(0, -0.05f, z0 + 0.25f, 0.12f, 0.1f, hc - z0 - 0.25f, st_.metal);
             continue;
           }
-          if (!plan_.fits(foot, z0, z1, Mount::Wall)) continue;
-          plan_.occupy(foot, z0, z1, Mount::Wall);
+          if (!planner_.fits(foot, z0, z1, Mount::Wall)) continue;
+          planner_.occupy(foot, z0, z1, Mount::Wall);
           cabinet(uf, 0.3f, 0.17f, z1 - z0, 1, cabMat, z0, false);
         }
       }
@@ -1690,8 +1691,8 @@ class Furnisher {
       const float iw = uniform24(rng_, 1.2f, 1.8f), id = 0.8f;
       const bool alongX = (in.x1 - in.x0) >= (in.y1 - in.y0);
       const int q = alongX ? 0 : 1;
-      if (auto s = plan_.findFree(cx, cy, iw * 0.5f, id * 0.5f + 0.3f, q, 1.0f, maxSide() * 0.35f)) {
-        plan_.occupy(s->foot, 0, 1.0f, Mount::Low);
+      if (auto s = planner_.findFree(cx, cy, iw * 0.5f, id * 0.5f + 0.3f, q, 1.0f, maxSide() * 0.35f)) {
+        planner_.occupy(s->foot, 0, 1.0f, Mount::Low);
         const Frame island = s->frame.shifted(0, -0.3f);
         cabinet(island, iw * 0.5f - 0.05f, id * 0.5f - 0.1f, topZ, std::max(1, int(iw / 0.6f)), wood_);
         {
@@ -1724,10 +1725,10 @@ class Furnisher {
     for (float w = maxW; w >= minW - 1e-3f; w -= 0.2f) {
       const float d = round ? w : std::max(0.8f, std::min(1.0f, w * 0.55f));
       const float hx = w * 0.5f + 0.5f, hy = d * 0.5f + 0.5f;  // chairs pulled out
-      auto s = plan_.findFree(x, y, hx, hy, q, 1.0f, maxSide() * 0.4f);
-      if (!s) s = plan_.findFree(x, y, hx, hy, (q + 1) % 2, 1.0f, maxSide() * 0.4f);  // turned
+      auto s = planner_.findFree(x, y, hx, hy, q, 1.0f, maxSide() * 0.4f);
+      if (!s) s = planner_.findFree(x, y, hx, hy, (q + 1) % 2, 1.0f, maxSide() * 0.4f);  // turned
       if (!s) continue;
-      plan_.occupy(s->foot, 0, 1.0f, Mount::Low);
+      planner_.occupy(s->foot, 0, 1.0f, Mount::Low);
       const int perSide = round ? 1 : std::max(1, int(w / 0.6f));
       seatTable(s->frame, w, d, round, perSide, true, w >= 1.6f || round || perSide * 2 < minChairs + 1);
       return true;
@@ -1802,8 +1803,8 @@ class Furnisher {
       const float cw = uniform24(rng_, 0.9f, 1.2f), cd = uniform24(rng_, 0.5f, 0.6f);
       const Frame cf = sofaSlot->frame.shifted(0, sd * 0.5f + 0.4f + cd * 0.5f);
       const Rect foot = cf.foot(0, 0, cw * 0.5f, cd * 0.5f);
-      if (plan_.fits(foot, 0, 0.45f, Mount::Low)) {
-        plan_.occupy(foot, 0, 0.45f, Mount::Low);
+      if (planner_.fits(foot, 0, 0.45f, Mount::Low)) {
+        planner_.occupy(foot, 0, 0.45f, Mount::Low);
         table(cf, cw * 0.5f, cd * 0.5f, 0.42f, otherWood_, false, true);
         if (chance24(rng_, 0.5f)) bookStack(cf, -cw * 0.25f, 0, 0.42f);
         else vase(cf, cw * 0.2f, 0, 0.42f);
@@ -1823,7 +1824,7 @@ class Furnisher {
       }
       // TV on a stand (or on the wall) opposite the sofa.
       const int opposite = (sofaSlot->wall + 2) % 4;
-      const float t = plan_.alongT(opposite, sofaSlot->frame.x, sofaSlot->frame.y);
+      const float t = planner_.alongT(opposite, sofaSlot->frame.x, sofaSlot->frame.y);
       const float stw = uniform24(rng_, 1.2f, 1.8f);
       WallSpec s;
       s.hx = stw * 0.5f;
@@ -1987,10 +1988,10 @@ class Furnisher {
       washer(slot->frame.shifted(-0.3f, 0), 0.295f, 0.31f, 0.85f);
       washer(slot->frame.shifted(0.3f, 0), 0.295f, 0.31f, 0.85f);
       if (H() >= 2.2f) {
-        const Frame sf = plan_.wallFrame(slot->wall, slot->t, 0.14f, 0.005f);
+        const Frame sf = planner_.wallFrame(slot->wall, slot->t, 0.14f, 0.005f);
         const Rect foot = sf.foot(0, 0, 0.6f, 0.14f);
-        if (plan_.fits(foot, 1.35f, 1.75f, Mount::Wall)) {
-          plan_.occupy(foot, 1.35f, 1.75f, Mount::Wall);
+        if (planner_.fits(foot, 1.35f, 1.75f, Mount::Wall)) {
+          planner_.occupy(foot, 1.35f, 1.75f, Mount::Wall);
           {
             auto o = obj("shelving", sf);
             o.box(0, 0, 1.4f, 0.6f, 0.14f, 0.025f, wood_);
@@ -2060,7 +2061,7 @@ class Furnisher {
   std::mt19937_64& rng_;
   MeshBuilder& mb_;
   std::vector<SceneObject>& objects_;
-  Planner plan_;
+  FurniturePlanner planner_;
   int wood_ = 0, otherWood_ = 0, fabric_ = 0, accent_ = 0;
 };
 

@@ -379,8 +379,8 @@ std::vector<char> groundRooms(int count, std::mt19937_64& rng) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Doorway geometry shared by the planner and the builder (plan coordinates: u along the wall,
-// c across it).
+// Doorway geometry shared by the floor planner and the house builder (plan coordinates: u along
+// the wall, c across it).
 
 constexpr float kLeafThickness = 0.04f;  ///< door leaf, m
 
@@ -428,7 +428,7 @@ PlanRect leafFootprint(const PlanDoorway& d, const PlanRect& leafRoom, float wal
 }
 
 // ---------------------------------------------------------------------------------------------
-// The planner.
+// The floor planner: rooms, doorways, the front door and windows.
 
 struct Adjacency {
   int a = -1, b = -1;
@@ -437,9 +437,10 @@ struct Adjacency {
   float weight = 0;
 };
 
-class Planner {
+/// Decides a house's floor plan from its options: levels, rooms, doorways, windows, stairs.
+class FloorPlanner {
  public:
-  Planner(const HouseOptions& o, std::mt19937_64& rng) : opt_(o), rng_(rng) {}
+  FloorPlanner(const HouseOptions& o, std::mt19937_64& rng) : opt_(o), rng_(rng) {}
 
   HousePlan run() {
     validate();
@@ -1136,8 +1137,9 @@ class Planner {
 // ---------------------------------------------------------------------------------------------
 // Geometry.
 
-/// An opening cut in a wall run: doorway or window, absolute heights.
-struct Opening {
+/// The hole a doorway or window cuts in the wall runs of its level: along the wall u0..u1,
+/// heights zb..zt absolute.
+struct WallCutout {
   int level;
   bool alongX;
   float line, u0, u1, zb, zt;
@@ -1185,15 +1187,17 @@ void addOrientedBox(MeshBuilder& mb, const Vec3f& c, const Vec3f& u, const Vec3f
   mb.addQuad(at(-1, 1, -1), at(1, 1, -1), at(1, -1, -1), at(-1, -1, -1), material, sem);
 }
 
-class Builder {
+/// Builds a house's geometry and metadata from its plan: walls, floors, ceilings, doorways,
+/// windows, stairs and furniture.
+class HouseBuilder {
  public:
-  Builder(const HousePlan& plan, const HouseOptions& opt, std::mt19937_64& rng, Scene& scene)
+  HouseBuilder(const HousePlan& plan, const HouseOptions& opt, std::mt19937_64& rng, Scene& scene)
       : plan_(plan), opt_(opt), rng_(rng), s_(scene), mb_(scene), h_(0.5f * plan.wallThickness) {}
 
   void run() {
     style_ = makeHouseStyle(rng_, mb_);
     chooseLooks();
-    collectOpenings();
+    collectCutouts();
     metadata();
     for (const auto& r : plan_.rooms) walls(r);
     for (const auto& r : plan_.rooms) floorAndCeiling(r);
@@ -1235,14 +1239,14 @@ class Builder {
     }
   }
 
-  void collectOpenings() {
+  void collectCutouts() {
     for (const auto& d : plan_.doorways) {
       const float fz = plan_.levels[size_t(d.level)].floorZ;
-      openings_.push_back({d.level, d.alongX, d.line, d.u0, d.u1, fz, fz + d.height});
+      cutouts_.push_back({d.level, d.alongX, d.line, d.u0, d.u1, fz, fz + d.height});
     }
     for (const auto& w : plan_.windows) {
       const float fz = plan_.levels[size_t(w.level)].floorZ;
-      openings_.push_back({w.level, w.alongX, w.line, w.u0, w.u1, fz + w.sill, fz + w.head});
+      cutouts_.push_back({w.level, w.alongX, w.line, w.u0, w.u1, fz + w.sill, fz + w.head});
     }
   }
 
@@ -1273,13 +1277,13 @@ class Builder {
   /// to z1, with this level's openings cut out.
   void wallRun(int level, bool alongX, float line, float c0, float c1, float a, float b, float z0, float z1,
                int material, const SemanticIds& sem) {
-    std::vector<const Opening*> ops;
-    for (const auto& o : openings_) {
+    std::vector<const WallCutout*> ops;
+    for (const auto& o : cutouts_) {
       if (o.level == level && o.alongX == alongX && near(o.line, line) && o.u1 > a + kEps && o.u0 < b - kEps) {
         ops.push_back(&o);
       }
     }
-    std::sort(ops.begin(), ops.end(), [](const Opening* x, const Opening* y) { return x->u0 < y->u0; });
+    std::sort(ops.begin(), ops.end(), [](const WallCutout* x, const WallCutout* y) { return x->u0 < y->u0; });
     auto piece = [&](float u0, float u1, float za, float zb) {
       if (u1 - u0 < 1e-3f || zb - za < 1e-3f) return;
       if (alongX) {
@@ -1289,7 +1293,7 @@ class Builder {
       }
     };
     float cursor = a;
-    for (const Opening* o : ops) {
+    for (const WallCutout* o : ops) {
       const float u0 = std::max(o->u0, a), u1 = std::min(o->u1, b);
       piece(cursor, u0, z0, z1);
       piece(u0, u1, z0, std::min(o->zb, z1));
@@ -1594,7 +1598,7 @@ class Builder {
   float h_;
   HouseStyle style_;
   std::vector<Look> looks_;
-  std::vector<Opening> openings_;
+  std::vector<WallCutout> cutouts_;
 };
 
 }  // namespace
@@ -1603,16 +1607,16 @@ std::string defaultScanName(uint64_t seed) { return "house" + std::to_string(see
 
 HousePlan planHouse(const HouseOptions& options) {
   std::mt19937_64 rng(options.seed);
-  return Planner(options, rng).run();
+  return FloorPlanner(options, rng).run();
 }
 
 std::shared_ptr<const Scene> generateHouse(const HouseOptions& options) {
   std::mt19937_64 rng(options.seed);
-  const HousePlan plan = Planner(options, rng).run();
+  const HousePlan plan = FloorPlanner(options, rng).run();
   auto scene = std::make_shared<Scene>();
   scene->name = plan.scan;
   scene->source = plan.scan + " (procedural house, seed " + std::to_string(options.seed) + ")";
-  Builder(plan, options, rng, *scene).run();
+  HouseBuilder(plan, options, rng, *scene).run();
   scene->finalize();
   return scene;
 }
