@@ -1,6 +1,7 @@
 #include "justask/agent/model.h"
 
 #include "justask/agent/deferred_linear.h"
+#include "justask/agent/encoder_backward.h"
 #include "justask/agent/fixed_context_attention.h"
 #include "justask/core/error.h"
 

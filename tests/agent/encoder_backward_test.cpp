@@ -9,6 +9,7 @@
 #include <map>
 #include <string>
 
+#include "justask/agent/encoder_backward.h"
 #include "justask/agent/model.h"
 #include "justask/core/error.h"
 

@@ -17,6 +17,7 @@
 #endif
 
 #include "justask/agent/compute_threads.h"
+#include "justask/agent/encoder_backward.h"
 #include "justask/agent/model_io.h"
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
@@ -135,6 +136,16 @@ EvalOptions validationOptions(const TrainConfig& c) {
   return e;
 }
 
+RolloutOptions TrainConfig::rolloutOptions(Feedback feedback) const {
+  RolloutOptions o;
+  static_cast<ActingOptions&>(o) = *this;
+  o.askImitation = policy == Policy::ASA && askImitation;
+  o.shaping = policy == Policy::ASA && shaping;
+  o.feedback = feedback;
+  o.computeLoss = true;
+  return o;
+}
+
 namespace {
 
 const char* kCsvColumns[] = {"iteration", "ml_loss", "policy_loss", "critic_loss", "entropy", "mean_reward",
@@ -145,22 +156,8 @@ const char* kCsvColumns[] = {"iteration", "ml_loss", "policy_loss", "critic_loss
 IterationResult trainIteration(agent::EnvDropModel& model, torch::optim::Optimizer& optim, const TrainConfig& config,
                                const AgentWorld& world, const std::vector<const agent::EnvEpisode*>& batch,
                                std::mt19937_64& rng) {
-  RolloutOptions teacherOpt;
-  teacherOpt.feedback = Feedback::Teacher;
-  teacherOpt.policy = config.policy;
-  teacherOpt.maxActions = config.maxActions;
-  teacherOpt.computeLoss = true;
-  teacherOpt.maxQuestions = config.maxQuestions;
-  teacherOpt.askImitation = config.policy == Policy::ASA && config.askImitation;
-  teacherOpt.askImitationGap = config.askImitationGap;
-  teacherOpt.noise = config.noise;  // the answers to the imitation's questions (ASA)
-  RolloutOptions sampleOpt = teacherOpt;
-  sampleOpt.feedback = Feedback::Sample;
-  sampleOpt.askReward = config.askReward;
-  sampleOpt.shaping = config.policy == Policy::ASA && config.shaping;
-  sampleOpt.maxQuestions = config.maxQuestions;
-  sampleOpt.gamma = config.gamma;
-  sampleOpt.entropyWeight = config.entropyWeight;
+  const RolloutOptions teacherOpt = config.rolloutOptions(Feedback::Teacher);
+  const RolloutOptions sampleOpt = config.rolloutOptions(Feedback::Sample);
 
   optim.zero_grad();
   IterationResult r;

@@ -2,6 +2,11 @@
 // The EnvDrop base agent (docs/CONVENTIONS.md, "EnvDrop base agent"): a bidirectional LSTM
 // instruction encoder and an attentive LSTMCell decoder that scores candidate views, plus the
 // A2C critic. Sizes come from ModelConfig; the defaults are EnvDrop's.
+//
+// What a user of the model needs is here: the config, encode / step / value and the state
+// they pass. The speed plumbing stays behind it: the decoder step over features read in place
+// (GatheredContext) and the collected context gradient (ContextGradient) are declared in
+// fixed_context_attention.h, the encoder's deferred backward pass in encoder_backward.h.
 
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
@@ -9,9 +14,10 @@
 #include <memory>
 #include <string>
 
-#include "justask/agent/fixed_context_attention.h"
-
 namespace justask::agent {
+
+class ContextGradient;   // fixed_context_attention.h
+struct GatheredContext;  // fixed_context_attention.h
 
 struct ModelConfig {
   int vocabSize = 0;        ///< words, <BOS> included (from the vocab file)
@@ -66,24 +72,6 @@ struct EncodedInstructions {
   /// compacted `context` come from (compaction selects them along with the context).
   std::shared_ptr<ContextGradient> contextGradient;
   torch::Tensor contextRows;
-};
-
-/// The encoder's backward pass, run once after the decoder's. The decoder gets the encoding
-/// detached (context, and h and c as leaves that take a gradient); after the decoder's
-/// backward pass, run() sends the gradients that the decoder left on them, the context's
-/// formed by ContextGradient, through the encoder. The same gradients as one backward pass
-/// through both (up to the order of float sums), without a dense context gradient per step.
-/// Outside grad mode, or for an encoding that needs no gradient, the decoder gets it as it is
-/// and run() does nothing.
-class EncoderBackward {
- public:
-  explicit EncoderBackward(const EncodedInstructions& encoded);
-  const EncodedInstructions& decoderInput() const { return decoder_; }
-  void run();
-
- private:
-  EncodedInstructions encoder_, decoder_;
-  bool split_ = false;
 };
 
 /// The decoder state carried between steps.

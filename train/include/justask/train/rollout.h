@@ -39,10 +39,11 @@ struct AgentWorld {
   int imageDim() const { return pixels ? pixels->dim() : features.dim(); }
 };
 
-struct RolloutOptions {
-  Feedback feedback = Feedback::Argmax;
+/// How the agent acts and what its actions earn: the settings a training run (TrainConfig) and
+/// one rollout (RolloutOptions) share, declared once. These defaults are a rollout's; a training
+/// run's differ where TrainConfig says so.
+struct ActingOptions {
   Policy policy = Policy::Base;
-  double epsilon = 0.5;    ///< MC threshold
   double noise = 0.0;      ///< oracle answer noise C
   int maxActions = 35;     ///< moves + STOP (questions do not count)
   int maxQuestions = 10;   ///< per episode (ASA and MC)
@@ -60,8 +61,14 @@ struct RolloutOptions {
   /// the top-two gap of its probabilities over the moves and STOP is below this (the MC rule
   /// of epsilon = this, learnt as the ask action); 0: where its own move is wrong (above).
   double askImitationGap = 0;
-  double gamma = 0.9;
-  double entropyWeight = 0.01;
+  double gamma = 0.9;          ///< A2C discount
+  double entropyWeight = 0.01; ///< A2C entropy bonus
+};
+
+/// One rollout: the acting options and how the agent's actions are chosen.
+struct RolloutOptions : ActingOptions {
+  Feedback feedback = Feedback::Argmax;
+  double epsilon = 0.5;    ///< MC threshold
   double successDistance = 3.0;
   bool computeLoss = false;  ///< build the loss (Teacher: cross entropy; Sample: A2C)
 };

@@ -16,26 +16,23 @@
 
 namespace justask::train {
 
-struct TrainConfig {
+/// A training run: the acting options it shares with its rollouts (ActingOptions: policy,
+/// noise, caps, r_ask, shaping, ask imitation, gamma, entropy) and the rest of training.
+struct TrainConfig : ActingOptions {
+  /// A training run's defaults where they differ from a rollout's: ASA trains with the DIS +
+  /// DEV shaping and the ask imitation by confusion (gap 0.1).
+  TrainConfig() {
+    shaping = true;
+    askImitation = true;
+    askImitationGap = 0.1;
+  }
   agent::ModelConfig model;
-  Policy policy = Policy::Base;  ///< base or asa
   int iterations = 20000;
   int batchSize = 64;
   double learningRate = 1e-4;    ///< RMSprop
   double mlWeight = 0.2;         ///< imitation weight; 0 = no teacher rollout
   bool reinforce = true;         ///< the sampled A2C rollout
-  double gamma = 0.9;
-  double entropyWeight = 0.01;
   double gradClip = 40;
-  int maxActions = 35;
-  double askReward = 0.1;        ///< ASA: r_ask
-  bool shaping = true;           ///< ASA: DIS + DEV in the critic target
-  bool askImitation = true;      ///< ASA: also imitate asking (labels: askImitationGap)
-  /// ASA imitation's label: > 0 = ask where the model's top-two gap is below it (MC's rule);
-  /// 0 = ask where its own greedy move is wrong. Ignored (0) without askImitation.
-  double askImitationGap = 0.1;
-  int maxQuestions = 10;
-  double noise = 0.0;            ///< oracle noise while training
   bool fineTuneCnn = false;      ///< end to end (AgentWorld::pixels): train the CNN jointly
   double cnnLearningRate = 1e-5; ///< its learning rate (RMSprop, its own parameter group)
   int evalEvery = 500;           ///< iterations between validations (and checkpoints)
@@ -43,6 +40,10 @@ struct TrainConfig {
   uint64_t seed = 1;
   int threads = 0;               ///< torch and OpenBLAS threads (0 = their own defaults)
   double maxMinutes = 0;         ///< stop (with a checkpoint) after this wall time; 0 = no limit
+
+  /// The options of one of this run's rollouts: the acting options (shaping and the ask
+  /// imitation only for ASA), with `feedback` and the loss built.
+  RolloutOptions rolloutOptions(Feedback feedback) const;
 
   nlohmann::json toJson() const;
   /// Reads the keys of `j` over `base`; unknown keys and bad values throw InvalidArgument
