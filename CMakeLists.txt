@@ -18,6 +18,8 @@ endif()
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+# Points, directions, poses and rotations (scene, navgraph, renderer public headers).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # libtorch and ONNX define imported targets used by agent/, train/, bench/ and the tests.
 # Without them (-DJUSTASK_TORCH=OFF) only the modules below agent/ and their tests are built:
 # core, scene, navgraph, tasks, renderer and features need neither.

@@ -52,8 +52,8 @@ void printSceneStats(const scene::Scene& s) {
   std::printf("objects     %zu%s%s\n", s.objects.size(), objects.empty() ? "" : ": ", countList(objects).c_str());
   std::printf("categories  %zu: %s\n", perCategory.size(), categories.c_str());
   if (!b.empty()) {
-    std::printf("size        %.2f x %.2f x %.2f m\n", double(b.max.x - b.min.x), double(b.max.y - b.min.y),
-                double(b.max.z - b.min.z));
+    std::printf("size        %.2f x %.2f x %.2f m\n", double(b.max.x() - b.min.x()), double(b.max.y() - b.min.y()),
+                double(b.max.z() - b.min.z()));
   }
 }
 

@@ -26,8 +26,8 @@ constexpr size_t kStressTriangles = 1000000;
 volatile size_t gSink = 0;
 
 
-Vec3f mid(const Vec3f& a, const Vec3f& b) { return {0.5f * (a.x + b.x), 0.5f * (a.y + b.y), 0.5f * (a.z + b.z)}; }
-Vec2f mid(const Vec2f& a, const Vec2f& b) { return {0.5f * (a.x + b.x), 0.5f * (a.y + b.y)}; }
+Vec3f mid(const Vec3f& a, const Vec3f& b) { return {0.5f * (a.x() + b.x()), 0.5f * (a.y() + b.y()), 0.5f * (a.z() + b.z())}; }
+Vec2f mid(const Vec2f& a, const Vec2f& b) { return {0.5f * (a.x() + b.x()), 0.5f * (a.y() + b.y())}; }
 
 // One level of midpoint subdivision: every triangle becomes four, edge midpoints shared.
 Scene subdivideOnce(const Scene& s) {
@@ -133,7 +133,7 @@ std::shared_ptr<const Scene> subdividedScene(const Scene& base, size_t minTriang
 std::vector<CameraPose> roomPoses(const Scene& house, size_t count, uint64_t seed) {
   std::vector<const scene::Room*> rooms;
   for (const auto& r : house.rooms) {
-    if (!r.box.empty() && r.box.max.x - r.box.min.x > 1.0f && r.box.max.y - r.box.min.y > 1.0f && r.code != 's') {
+    if (!r.box.empty() && r.box.max.x() - r.box.min.x() > 1.0f && r.box.max.y() - r.box.min.y() > 1.0f && r.code != 's') {
       rooms.push_back(&r);
     }
   }
@@ -143,9 +143,9 @@ std::vector<CameraPose> roomPoses(const Scene& house, size_t count, uint64_t see
   for (size_t i = 0; i < count; ++i) {
     const scene::Room& r = *rooms[rng.next() % rooms.size()];
     CameraPose p;
-    p.x = r.box.min.x + 0.4 + rng.uniform() * (r.box.max.x - r.box.min.x - 0.8);
-    p.y = r.box.min.y + 0.4 + rng.uniform() * (r.box.max.y - r.box.min.y - 0.8);
-    p.z = r.box.min.z + 1.5;
+    p.x = r.box.min.x() + 0.4 + rng.uniform() * (r.box.max.x() - r.box.min.x() - 0.8);
+    p.y = r.box.min.y() + 0.4 + rng.uniform() * (r.box.max.y() - r.box.min.y() - 0.8);
+    p.z = r.box.min.z() + 1.5;
     p.heading = rng.uniform() * 2 * kPi;
     p.elevation = 0;
     out.push_back(p);

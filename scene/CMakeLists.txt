@@ -37,5 +37,5 @@ add_library(justask_scene STATIC
 target_include_directories(justask_scene PUBLIC include)
 target_include_directories(justask_scene PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(justask_scene
-  PUBLIC justask_core
+  PUBLIC justask_core Eigen3::Eigen
   PRIVATE assimp::assimp embree ${urdfdom_LIBRARIES} opencv_core opencv_imgproc opencv_imgcodecs)

@@ -70,7 +70,7 @@ std::vector<std::string> renderOutputNames(const RenderJob& job, const std::stri
 }
 
 int renderViewpoint(Renderer& r, const navgraph::Viewpoint& vp, const RenderJob& job, const std::string& dir) {
-  const double x = vp.position.x, y = vp.position.y, z = vp.position.z;
+  const double x = vp.position.x(), y = vp.position.y(), z = vp.position.z();
   const RenderSettings& s = job.settings;
   switch (job.mode) {
     case RenderMode::Views: {

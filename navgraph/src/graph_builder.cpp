@@ -53,7 +53,7 @@ uint64_t fnv1a(const std::string& s) {
 }
 
 double dist3(const Vec3f& a, const Vec3f& b) {
-  const double dx = double(a.x) - b.x, dy = double(a.y) - b.y, dz = double(a.z) - b.z;
+  const double dx = double(a.x()) - b.x(), dy = double(a.y()) - b.y(), dz = double(a.z()) - b.z();
   return std::sqrt(dx * dx + dy * dy + dz * dz);
 }
 
@@ -109,7 +109,7 @@ struct Dsu {
 // Walkability grid
 
 struct WalkNode {
-  Vec3f floor;          // cell centre on the surface, metres
+  Vec3f floor = Vec3f::Zero();  // cell centre on the surface, metres
   bool roofed = false;  // something overhead within maxCeiling
   int region = -1;
 };
@@ -139,13 +139,13 @@ WalkGraph buildWalkGraph(const BuildContext& c) {
   WalkGraph g;
   if (b.empty()) return g;
   const double cell = c.o.cell;
-  const int nx = std::max(1, int(std::ceil((double(b.max.x) - b.min.x) / cell)));
-  const int ny = std::max(1, int(std::ceil((double(b.max.y) - b.min.y) / cell)));
+  const int nx = std::max(1, int(std::ceil((double(b.max.x()) - b.min.x()) / cell)));
+  const int ny = std::max(1, int(std::ceil((double(b.max.y()) - b.min.y()) / cell)));
   if (size_t(nx) * size_t(ny) > kMaxColumns) {
     throw InvalidArgument("navgraph build: scene '" + s.name + "' is too large for a " + std::to_string(cell) +
                           " m grid (" + std::to_string(nx) + " x " + std::to_string(ny) + " cells)");
   }
-  const float topZ = b.max.z + 1.0f;
+  const float topZ = b.max.z() + 1.0f;
   const size_t columns = size_t(nx) * size_t(ny);
   std::vector<std::vector<WalkNode>> perColumn(columns);
   ProgressBar bar("walkable cells", columns, c.o.progress);
@@ -153,13 +153,13 @@ WalkGraph buildWalkGraph(const BuildContext& c) {
   std::mutex barMutex;
   parallelFor(columns, c.o.threads, [&](size_t col) {
     const int i = int(col % size_t(nx)), j = int(col / size_t(nx));
-    const float x = float(double(b.min.x) + (i + 0.5) * cell);
-    const float y = float(double(b.min.y) + (j + 0.5) * cell);
+    const float x = float(double(b.min.x()) + (i + 0.5) * cell);
+    const float y = float(double(b.min.y()) + (j + 0.5) * cell);
     std::vector<WalkNode>& out = perColumn[col];
     for (const scene::RayHit& h : c.rays.surfacesBelow(x, y, topZ, 0.7f)) {
       if (c.o.orientedFloors && !h.frontFace) continue;
-      const float z = h.point.z;
-      if (!out.empty() && out.back().floor.z - z < kStackMerge) continue;
+      const float z = h.point.z();
+      if (!out.empty() && out.back().floor.z() - z < kStackMerge) continue;
       const Vec3f f{x, y, z};
       if (!c.rays.standable(f, c.radius, c.body, c.step)) continue;
       WalkNode n;
@@ -190,7 +190,7 @@ WalkGraph buildWalkGraph(const BuildContext& c) {
     if (ii < 0 || jj < 0 || ii >= nx || jj >= ny) return false;
     const size_t kk = size_t(jj) * size_t(nx) + size_t(ii);
     for (size_t q = colStart[kk]; q < colStart[kk + 1]; ++q) {
-      if (std::abs(g.nodes[q].floor.z - z) <= c.step) return true;
+      if (std::abs(g.nodes[q].floor.z() - z) <= c.step) return true;
     }
     return false;
   };
@@ -199,7 +199,7 @@ WalkGraph buildWalkGraph(const BuildContext& c) {
     const int i = int(k % size_t(nx)), j = int(k / size_t(nx));
     for (size_t a = colStart[k]; a < colStart[k + 1]; ++a) {
       g.offsets[a] = g.targets.size();
-      const float za = g.nodes[a].floor.z;
+      const float za = g.nodes[a].floor.z();
       for (int dj = -1; dj <= 1; ++dj) {
         for (int di = -1; di <= 1; ++di) {
           if (di == 0 && dj == 0) continue;
@@ -208,7 +208,7 @@ WalkGraph buildWalkGraph(const BuildContext& c) {
           if (di != 0 && dj != 0 && (!nodeNear(i + di, j, za) || !nodeNear(i, j + dj, za))) continue;
           const size_t kk = size_t(jj) * size_t(nx) + size_t(ii);
           for (size_t q = colStart[kk]; q < colStart[kk + 1]; ++q) {
-            if (std::abs(g.nodes[q].floor.z - za) > c.step) continue;
+            if (std::abs(g.nodes[q].floor.z() - za) > c.step) continue;
             g.targets.push_back(int(q));
             g.weights.push_back(dist3(g.nodes[a].floor, g.nodes[q].floor));
           }
@@ -262,7 +262,7 @@ struct Draft {
 
 Vec3f cameraOf(const WalkGraph& g, const Draft& d, int v, double cameraHeight) {
   Vec3f p = g.nodes[size_t(d.node[size_t(v)])].floor;
-  p.z = float(double(p.z) + cameraHeight);
+  p.z() = float(double(p.z()) + cameraHeight);
   return p;
 }
 
@@ -467,10 +467,10 @@ int prune(const std::vector<Vec3f>& cams, std::vector<std::set<int>>& adj, doubl
       const double la = len(e.a, m), lb = len(m, e.b);
       if (!(la < e.len && lb < e.len)) continue;
       const Vec3f& pm = cams[size_t(m)];
-      const double ax = double(cams[size_t(e.a)].x) - pm.x, ay = double(cams[size_t(e.a)].y) - pm.y,
-                   az = double(cams[size_t(e.a)].z) - pm.z;
-      const double bx = double(cams[size_t(e.b)].x) - pm.x, by = double(cams[size_t(e.b)].y) - pm.y,
-                   bz = double(cams[size_t(e.b)].z) - pm.z;
+      const double ax = double(cams[size_t(e.a)].x()) - pm.x(), ay = double(cams[size_t(e.a)].y()) - pm.y(),
+                   az = double(cams[size_t(e.a)].z()) - pm.z();
+      const double bx = double(cams[size_t(e.b)].x()) - pm.x(), by = double(cams[size_t(e.b)].y()) - pm.y(),
+                   bz = double(cams[size_t(e.b)].z()) - pm.z();
       const double cosAngle = (ax * bx + ay * by + az * bz) / (la * lb);
       if (cosAngle <= cosLimit) {
         redundant = true;
@@ -637,9 +637,9 @@ GraphBuildResult buildNavGraph(const RayCaster& rays, const scene::Robot& robot,
       for (size_t u = 0; u < g.nodes.size(); ++u) {
         const int v = owner[u];
         if (v < 0) continue;
-        sx[size_t(v)] += g.nodes[u].floor.x;
-        sy[size_t(v)] += g.nodes[u].floor.y;
-        sz[size_t(v)] += g.nodes[u].floor.z;
+        sx[size_t(v)] += g.nodes[u].floor.x();
+        sy[size_t(v)] += g.nodes[u].floor.y();
+        sz[size_t(v)] += g.nodes[u].floor.z();
         sn[size_t(v)] += 1;
       }
       std::vector<double> best(nv, kInf);
@@ -650,7 +650,7 @@ GraphBuildResult buildNavGraph(const RayCaster& rays, const scene::Robot& robot,
         const double cx = sx[size_t(v)] / sn[size_t(v)], cy = sy[size_t(v)] / sn[size_t(v)],
                      cz = sz[size_t(v)] / sn[size_t(v)];
         const Vec3f& f = g.nodes[u].floor;
-        const double e = (f.x - cx) * (f.x - cx) + (f.y - cy) * (f.y - cy) + (f.z - cz) * (f.z - cz);
+        const double e = (f.x() - cx) * (f.x() - cx) + (f.y() - cy) * (f.y() - cy) + (f.z() - cz) * (f.z() - cz);
         if (e < best[size_t(v)]) {
           best[size_t(v)] = e;
           next[size_t(v)] = int(u);
@@ -709,7 +709,7 @@ GraphBuildResult buildNavGraph(const RayCaster& rays, const scene::Robot& robot,
     vp.id = id;
     vp.index = v;
     const Vec3f f = g.nodes[size_t(d.node[size_t(v)])].floor;
-    const double x = round4(f.x), y = round4(f.y), z = round4(double(f.z) + robot.cameraHeight);
+    const double x = round4(f.x()), y = round4(f.y()), z = round4(double(f.z()) + robot.cameraHeight);
     // Matterport's skybox frame (as real scans: world z = -skybox y), so that skybox face 0
     // is the ceiling, faces 1..4 look along headings 0, 90, 180, 270 degrees, 5 the floor.
     vp.pose = {-1, 0, 0, x, 0, 0, -1, y, 0, -1, 0, z, 0, 0, 0, 1};
@@ -732,7 +732,7 @@ GraphBuildResult buildNavGraph(const RayCaster& rays, const scene::Robot& robot,
   parallelFor(pairs.size(), o.threads, [&](size_t k) {
     const Vec3& pa = vps[size_t(pairs[k].first)].position;
     const Vec3& pb = vps[size_t(pairs[k].second)].position;
-    seen[k] = !rays.occluded({float(pa.x), float(pa.y), float(pa.z)}, {float(pb.x), float(pb.y), float(pb.z)});
+    seen[k] = !rays.occluded({float(pa.x()), float(pa.y()), float(pa.z())}, {float(pb.x()), float(pb.y()), float(pb.z())});
   });
   for (size_t k = 0; k < pairs.size(); ++k) {
     if (!seen[k]) continue;

@@ -241,7 +241,7 @@ void NavGraph::finalize() {
   byId_.reserve(n);
   for (size_t i = 0; i < n; ++i) {
     const Vec3& p = viewpoints_[i].position;
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) {
       throw InvalidArgument("NavGraph '" + scan_ + "': viewpoint " + std::to_string(i) + " ('" +
                             viewpoints_[i].id + "') has a non-finite position");
     }
@@ -263,9 +263,9 @@ void NavGraph::finalize() {
     for (size_t j = 0; j < n; ++j) {
       if (j == i || !unobstructed_[i * n + j] || !viewpoints_[j].included) continue;
       const Vec3& q = viewpoints_[j].position;
-      const float tx = float(q.x) - float(p.x);
-      const float ty = float(q.y) - float(p.y);
-      const float tz = float(q.z) - float(p.z);
+      const float tx = float(q.x()) - float(p.x());
+      const float ty = float(q.y()) - float(p.y());
+      const float tz = float(q.z()) - float(p.z());
       NavEdge e;
       e.target = int(j);
       e.distance = double(std::sqrt((tx * tx + ty * ty) + tz * tz));
@@ -292,8 +292,8 @@ void NavGraph::finalize() {
       if (!unobstructed_[i * n + j] && !unobstructed_[j * n + i]) continue;
       const Vec3& a = viewpoints_[i].position;
       const Vec3& b = viewpoints_[j].position;
-      const double w = std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) +
-                                 (a.z - b.z) * (a.z - b.z));
+      const double w = std::sqrt((a.x() - b.x()) * (a.x() - b.x()) + (a.y() - b.y()) * (a.y() - b.y()) +
+                                 (a.z() - b.z()) * (a.z() - b.z()));
       edges_.push_back({int(i), int(j), w});
       adj[i].push_back({int(j), w});
       adj[j].push_back({int(i), w});

@@ -31,7 +31,7 @@ LowLevelAction shortestPathAction(const SimState& state, int goal) {
   if (level == 2) return {0, 0, -1};
   const Vec3& a = state.location->position;
   const Vec3& b = g.viewpoint(next).position;
-  double target = std::atan2(b.x - a.x, b.y - a.y);  // heading convention: from +y, clockwise
+  double target = std::atan2(b.x() - a.x(), b.y() - a.y());  // heading convention: from +y, clockwise
   if (target < 0) target += 2 * kPi;
   const double diff = state.heading - target;
   if ((diff > 0 && diff < kPi) || (diff < 0 && -diff > kPi)) return {0, -1, 0};

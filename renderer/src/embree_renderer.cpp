@@ -128,16 +128,12 @@ struct ShadeMaterial {
 
 /// One view to render: the camera and the output frame.
 struct ViewJob {
-  Vec3f origin;          ///< camera centre, metres
-  Vec3f forward;         ///< unit
-  Vec3f corner;          ///< ray direction through image position (0, 0) (top-left corner)
-  Vec3f stepX, stepY;    ///< change of the ray direction per pixel to the right / down
+  Vec3f origin = Vec3f::Zero();   ///< camera centre, metres
+  Vec3f forward = Vec3f::Zero();  ///< unit
+  Vec3f corner = Vec3f::Zero();   ///< ray direction through image position (0, 0) (top-left corner)
+  Vec3f stepX = Vec3f::Zero(), stepY = Vec3f::Zero();  ///< change of the ray direction per pixel to the right / down
   Frame* frame = nullptr;
 };
-
-Vec3f operator+(const Vec3f& a, const Vec3f& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-Vec3f operator*(const Vec3f& a, float s) { return {a.x * s, a.y * s, a.z * s}; }
-float dot(const Vec3f& a, const Vec3f& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 
 Vec3f toVec(const std::array<double, 3>& a) { return {float(a[0]), float(a[1]), float(a[2])}; }
 
@@ -180,9 +176,9 @@ class EmbreeRenderer final : public Renderer {
     mats.reserve(s->materials.size());
     for (const auto& m : s->materials) {
       ShadeMaterial sm;
-      sm.r = m.diffuse.x;
-      sm.g = m.diffuse.y;
-      sm.b = m.diffuse.z;
+      sm.r = m.diffuse.x();
+      sm.g = m.diffuse.y();
+      sm.b = m.diffuse.z();
       if (m.texture >= 0 && size_t(m.texture) < s->textures.size() && !s->uvs.empty()) {
         const auto& t = s->textures[size_t(m.texture)];
         if (t && t->width > 0 && t->height > 0 && t->rgb.size() >= size_t(t->width) * size_t(t->height) * 3) {
@@ -200,15 +196,15 @@ class EmbreeRenderer final : public Renderer {
       for (size_t c = 0; c < 3; ++c) {
         const uint32_t i = s->indices[3 * t + c];
         const Vec3f& n = s->normals[i];
-        ts.n[3 * c] = n.x;
-        ts.n[3 * c + 1] = n.y;
-        ts.n[3 * c + 2] = n.z;
-        ts.uv[2 * c] = s->uvs.empty() ? 0.0f : s->uvs[i].x;
-        ts.uv[2 * c + 1] = s->uvs.empty() ? 0.0f : s->uvs[i].y;
+        ts.n[3 * c] = n.x();
+        ts.n[3 * c + 1] = n.y();
+        ts.n[3 * c + 2] = n.z();
+        ts.uv[2 * c] = s->uvs.empty() ? 0.0f : s->uvs[i].x();
+        ts.uv[2 * c + 1] = s->uvs.empty() ? 0.0f : s->uvs[i].y();
         if (!colors.empty()) {
-          colors[t * 9 + 3 * c] = s->colors[i].x;
-          colors[t * 9 + 3 * c + 1] = s->colors[i].y;
-          colors[t * 9 + 3 * c + 2] = s->colors[i].z;
+          colors[t * 9 + 3 * c] = s->colors[i].x();
+          colors[t * 9 + 3 * c + 1] = s->colors[i].y();
+          colors[t * 9 + 3 * c + 2] = s->colors[i].z();
         }
       }
       ts.material = s->triangleMaterial[t];
@@ -276,12 +272,12 @@ class EmbreeRenderer final : public Renderer {
       const int x = x0 + (k & 3), y = y0 + (k >> 2);
       const float px = float(x) + ox, py = float(y) + oy;
       const Vec3f d = j.corner + j.stepX * px + j.stepY * py;
-      p.orgX[k] = j.origin.x;
-      p.orgY[k] = j.origin.y;
-      p.orgZ[k] = j.origin.z;
-      p.dirX[k] = d.x;
-      p.dirY[k] = d.y;
-      p.dirZ[k] = d.z;
+      p.orgX[k] = j.origin.x();
+      p.orgY[k] = j.origin.y();
+      p.orgZ[k] = j.origin.z();
+      p.dirX[k] = d.x();
+      p.dirY[k] = d.y();
+      p.dirZ[k] = d.z();
       p.tnear[k] = s.nearPlane;
       p.tfar[k] = s.farPlane;
       p.valid[k] = x < s.width && y < s.height ? -1 : 0;
@@ -355,7 +351,7 @@ class EmbreeRenderer final : public Renderer {
       const size_t pix = size_t(y0 + (k >> 2)) * size_t(s.width) + size_t(x0 + (k & 3));
       if (s.depth) {
         const Vec3f d{p.dirX[k], p.dirY[k], p.dirZ[k]};
-        f.depth.data[pix] = s.euclideanDepth ? h.t[k] * std::sqrt(dot(d, d)) : h.t[k] * dot(d, j.forward);
+        f.depth.data[pix] = s.euclideanDepth ? h.t[k] * scene::length3(d) : h.t[k] * scene::dot3(d, j.forward);
       }
       if (s.semantic) {
         const scene::SemanticIds& ids = scene_->triangleSemantics[size_t(h.triangle[k])];

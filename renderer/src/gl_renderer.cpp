@@ -355,9 +355,9 @@ struct GlRenderer::Impl {
       while (k < nt && s->triangleMaterial[order[k]] == d.material) ++k;
       d.count = k - d.first;
       const scene::Material& m = s->materials[size_t(d.material)];
-      d.diffuse[0] = m.diffuse.x;
-      d.diffuse[1] = m.diffuse.y;
-      d.diffuse[2] = m.diffuse.z;
+      d.diffuse[0] = m.diffuse.x();
+      d.diffuse[1] = m.diffuse.y();
+      d.diffuse[2] = m.diffuse.z();
       if (hasUvs && m.texture >= 0 && size_t(m.texture) < sceneTextures.size()) d.texture = sceneTextures[size_t(m.texture)];
       draws.push_back(d);
     }

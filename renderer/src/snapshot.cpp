@@ -60,7 +60,7 @@ ImageRGB makeSnapshot(Renderer& renderer, std::shared_ptr<const scene::Scene> sc
   // 1. The scene with one pole + head per candidate, each with its own instance id.
   auto marked = std::make_shared<scene::Scene>(*scene);
   const size_t oldVerts = marked->positions.size();
-  if (marked->uvs.empty()) marked->uvs.assign(oldVerts, scene::Vec2f{});
+  if (marked->uvs.empty()) marked->uvs.assign(oldVerts, scene::Vec2f::Zero());
   if (marked->normals.size() != oldVerts) marked->normals.clear();
   {
     scene::MeshBuilder mb(*marked);

@@ -120,8 +120,8 @@ void Furnisher::plant(const Frame& f, float lz, float height, float radius) {
       const Vec3f mid = v3(reach * 0.55f * ca, reach * 0.55f * sa, lz + potH + len * std::cos(lean) * 0.7f);
       const float wd = uniform24(rng_, 0.03f, 0.07f);
       const Vec3f side = v3(-sa * wd, ca * wd, 0);
-      o.leaf(base, add(mid, side), tip, st_.plant);
-      o.leaf(base, tip, sub(mid, side), st_.plant);
+      o.leaf(base, mid + side, tip, st_.plant);
+      o.leaf(base, tip, mid - side, st_.plant);
     }
   }
 }

@@ -33,32 +33,26 @@ struct Frame {
     return {x, y, z, float(k) * kPi * 0.5f, kC[k], kS[k]};
   }
   Vec3f at(float lx, float ly, float lz) const { return {x + c * lx - s * ly, y + s * lx + c * ly, z + lz}; }
-  Vec3f at(const Vec3f& p) const { return at(p.x, p.y, p.z); }
+  Vec3f at(const Vec3f& p) const { return at(p.x(), p.y(), p.z()); }
   /// Same orientation, origin moved by local (lx, ly).
   Frame shifted(float lx, float ly) const {
     Frame f = *this;
     const Vec3f p = at(lx, ly, 0);
-    f.x = p.x;
-    f.y = p.y;
+    f.x = p.x();
+    f.y = p.y();
     return f;
   }
   /// Axis-aligned world rect of the local rect centred at (lx, ly) with half extents (hx, hy).
   Rect foot(float lx, float ly, float hx, float hy) const {
     const Vec3f p = at(lx, ly, 0);
     const float ex = std::abs(c) * hx + std::abs(s) * hy, ey = std::abs(s) * hx + std::abs(c) * hy;
-    return {p.x - ex, p.y - ey, p.x + ex, p.y + ey};
+    return {p.x() - ex, p.y() - ey, p.x() + ex, p.y() + ey};
   }
 };
 
-inline Vec3f sub(const Vec3f& a, const Vec3f& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline Vec3f add(const Vec3f& a, const Vec3f& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline Vec3f mul(const Vec3f& a, float k) { return {a.x * k, a.y * k, a.z * k}; }
-inline Vec3f cross(const Vec3f& a, const Vec3f& b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
 inline Vec3f normalize(const Vec3f& v) {
-  const float l = std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
-  return l > 0 ? mul(v, 1.0f / l) : Vec3f{0, 0, 1};
+  const float l = length3(v);
+  return l > 0 ? Vec3f(v * (1.0f / l)) : Vec3f{0, 0, 1};
 }
 
 }  // namespace justask::scene::furniture

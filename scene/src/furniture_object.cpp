@@ -19,27 +19,27 @@ ObjectBuilder::ObjectBuilder(MeshBuilder& mb, std::vector<SceneObject>& objects,
 
 void ObjectBuilder::box(float lx, float ly, float lz, float hx, float hy, float h, int mat, float uv, float yaw) {
   const Vec3f c = f_.at(lx, ly, lz);
-  mb_.addBox(c.x, c.y, c.z, hx, hy, h, f_.yaw + yaw, mat, ids_, uv);
+  mb_.addBox(c.x(), c.y(), c.z(), hx, hy, h, f_.yaw + yaw, mat, ids_, uv);
 }
 
 void ObjectBuilder::cyl(float lx, float ly, float lz, float r, float h, int seg, int mat, float uv) {
   seg = std::max(seg, kMinRound);
   const Vec3f c = f_.at(lx, ly, lz);
-  mb_.addCylinder(c.x, c.y, c.z, r, h, seg, mat, ids_, uv);
+  mb_.addCylinder(c.x(), c.y(), c.z(), r, h, seg, mat, ids_, uv);
 }
 
 void ObjectBuilder::tube(const Vec3f& a, const Vec3f& b, float r, int seg, int mat, float uv) {
   seg = std::max(seg, kMinRound);
   const Vec3f A = f_.at(a), B = f_.at(b);
-  const Vec3f d = normalize(sub(B, A));
-  const Vec3f ref = std::abs(d.z) < 0.9f ? Vec3f{0, 0, 1} : Vec3f{1, 0, 0};
-  const Vec3f u = normalize(cross(d, ref)), w = cross(d, u);
+  const Vec3f d = normalize(B - A);
+  const Vec3f ref = std::abs(d.z()) < 0.9f ? Vec3f{0, 0, 1} : Vec3f{1, 0, 0};
+  const Vec3f u = normalize(d.cross(ref)), w = d.cross(u);
   std::vector<Vec3f> ra, rb;
   for (int i = 0; i < seg; ++i) {
     const float t = 2.0f * kPi * float(i) / float(seg);
-    const Vec3f o = add(mul(u, r * std::cos(t)), mul(w, r * std::sin(t)));
-    ra.push_back(add(A, o));
-    rb.push_back(add(B, o));
+    const Vec3f o = u * (r * std::cos(t)) + w * (r * std::sin(t));
+    ra.push_back(A + o);
+    rb.push_back(B + o);
   }
   for (int i = 0; i < seg; ++i) {
     const size_t j = size_t(i), k = size_t((i + 1) % seg);
@@ -54,7 +54,7 @@ void ObjectBuilder::frustum(float lx, float ly, float lz, float r0, float r1, fl
   const Vec3f cb = f_.at(lx, ly, lz), ct = f_.at(lx, ly, lz + h);
   auto ring = [&](const Vec3f& c, float r, int i) {
     const float t = 2.0f * kPi * float(i) / float(seg);
-    return Vec3f{c.x + r * std::cos(t), c.y + r * std::sin(t), c.z};
+    return Vec3f{c.x() + r * std::cos(t), c.y() + r * std::sin(t), c.z()};
   };
   for (int i = 0; i < seg; ++i) {
     const Vec3f b0 = ring(cb, r0, i), b1 = ring(cb, r0, i + 1), t0 = ring(ct, r1, i), t1 = ring(ct, r1, i + 1);
@@ -117,20 +117,20 @@ void ObjectBuilder::finish() {
   if (objects_.size() != size_t(ids_.instance)) throw std::logic_error("furnishRoom: nested object builders");
   Vec3f lo{1e30f, 1e30f, 1e30f}, hi{-1e30f, -1e30f, -1e30f};
   for (size_t i = v0_; i < pos.size(); ++i) {
-    const float dx = pos[i].x - f_.x, dy = pos[i].y - f_.y;
-    const Vec3f l{f_.c * dx + f_.s * dy, -f_.s * dx + f_.c * dy, pos[i].z - f_.z};
-    lo = {std::min(lo.x, l.x), std::min(lo.y, l.y), std::min(lo.z, l.z)};
-    hi = {std::max(hi.x, l.x), std::max(hi.y, l.y), std::max(hi.z, l.z)};
+    const float dx = pos[i].x() - f_.x, dy = pos[i].y() - f_.y;
+    const Vec3f l{f_.c * dx + f_.s * dy, -f_.s * dx + f_.c * dy, pos[i].z() - f_.z};
+    lo = {std::min(lo.x(), l.x()), std::min(lo.y(), l.y()), std::min(lo.z(), l.z())};
+    hi = {std::max(hi.x(), l.x()), std::max(hi.y(), l.y()), std::max(hi.z(), l.z())};
   }
   SceneObject o;
   o.index = ids_.instance;
   o.room = ids_.room;
   o.category = ids_.category;
   o.categoryName = name_;
-  o.center = f_.at((lo.x + hi.x) * 0.5f, (lo.y + hi.y) * 0.5f, (lo.z + hi.z) * 0.5f);
+  o.center = f_.at((lo.x() + hi.x()) * 0.5f, (lo.y() + hi.y()) * 0.5f, (lo.z() + hi.z()) * 0.5f);
   o.axis0 = {f_.c, f_.s, 0};
   o.axis1 = {-f_.s, f_.c, 0};
-  o.halfSize = {(hi.x - lo.x) * 0.5f, (hi.y - lo.y) * 0.5f, (hi.z - lo.z) * 0.5f};
+  o.halfSize = {(hi.x() - lo.x()) * 0.5f, (hi.y() - lo.y()) * 0.5f, (hi.z() - lo.z()) * 0.5f};
   objects_.push_back(o);
 }
 

@@ -192,7 +192,7 @@ HouseFile parseHouseFile(const std::string& path) {
     } else if (type == "V") {
       r.need(6, kVertexLayout);
       const Vec3f p = r.vec3(4, "px py pz");
-      vertices.push_back({lineNo, r.integer(2, "surface_index"), {p.x, p.y}});
+      vertices.push_back({lineNo, r.integer(2, "surface_index"), {p.x(), p.y()}});
     } else if (type == "H" || type == "P" || type == "I" || type == "E") {
       // Not used by justask.
     } else {
@@ -242,7 +242,7 @@ HouseFile parseHouseFile(const std::string& path) {
     for (size_t i = 0; i < room.polygon.size(); ++i) {
       const Vec2f& a = room.polygon[i];
       const Vec2f& b = room.polygon[(i + 1) % room.polygon.size()];
-      area2 += double(a.x) * b.y - double(b.x) * a.y;
+      area2 += double(a.x()) * b.y() - double(b.x()) * a.y();
     }
     if (area2 < 0) std::reverse(room.polygon.begin(), room.polygon.end());
   }

@@ -13,17 +13,13 @@ namespace justask::scene::house {
 
 namespace {
 
-Vec3f cross(const Vec3f& a, const Vec3f& b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-
 /// A box with centre c, right-handed unit axes u, v (w = u x v) and half sizes.
 void addOrientedBox(MeshBuilder& mb, const Vec3f& c, const Vec3f& u, const Vec3f& v, float hu, float hv, float hw,
                     int material, const SemanticIds& sem) {
-  const Vec3f w = cross(u, v);
+  const Vec3f w = u.cross(v);
   auto at = [&](float su, float sv, float sw) {
-    return Vec3f{c.x + su * hu * u.x + sv * hv * v.x + sw * hw * w.x, c.y + su * hu * u.y + sv * hv * v.y + sw * hw * w.y,
-                 c.z + su * hu * u.z + sv * hv * v.z + sw * hw * w.z};
+    return Vec3f{c.x() + su * hu * u.x() + sv * hv * v.x() + sw * hw * w.x(), c.y() + su * hu * u.y() + sv * hv * v.y() + sw * hw * w.y(),
+                 c.z() + su * hu * u.z() + sv * hv * v.z() + sw * hw * w.z()};
   };
   // Faces +u, +v, +w and their opposites, counter-clockwise seen from outside.
   mb.addQuad(at(1, -1, -1), at(1, 1, -1), at(1, 1, 1), at(1, -1, 1), material, sem);
@@ -69,7 +65,7 @@ void HouseBuilder::doorway(const PlanDoorway& d) {
   const float leafH = d.height - kJamb - 0.02f;
   const float leafT = kLeafThickness;
   const int room = d.leafRoom >= 0 ? d.leafRoom : d.roomA;
-  Vec3f leafC, ax0, ax1;
+  Vec3f leafC = Vec3f::Zero(), ax0 = Vec3f::Zero(), ax1 = Vec3f::Zero();
   float yaw = 0;
   if (d.leaf) {
     if (d.leafRoom < 0) {
@@ -82,22 +78,22 @@ void HouseBuilder::doorway(const PlanDoorway& d) {
       const float cu = lp.hingeU + lp.du * 0.5f * leafW, cc = lp.hingeC + lp.dc * 0.5f * leafW;
       leafC = planPoint(d.alongX, cu, cc, fz + 0.01f + 0.5f * leafH);
       const Vec3f dir = planPoint(d.alongX, lp.du, lp.dc, 0);
-      yaw = std::atan2(dir.y, dir.x);
+      yaw = std::atan2(dir.y(), dir.x());
     }
     ax0 = {std::cos(yaw), std::sin(yaw), 0};
     ax1 = {-std::sin(yaw), std::cos(yaw), 0};
     obj = addObject(room, "door", leafC, ax0, ax1, {0.5f * leafW, 0.5f * leafT, 0.5f * leafH});
     const SemanticIds leafSem{doorCat, obj, room};
-    mb_.addBox(leafC.x, leafC.y, fz + 0.01f, 0.5f * leafW, 0.5f * leafT, leafH, yaw, style_.door, leafSem);
+    mb_.addBox(leafC.x(), leafC.y(), fz + 0.01f, 0.5f * leafW, 0.5f * leafT, leafH, yaw, style_.door, leafSem);
     // Lever handles on both faces, near the free edge, 1 m above the floor.
     const float along = 0.5f * leafW - 0.07f;
     for (float sgn : {-1.0f, 1.0f}) {
       auto at = [&](float a, float b) {
-        return Vec3f{leafC.x + a * ax0.x + b * ax1.x, leafC.y + a * ax0.y + b * ax1.y, fz + 1.0f};
+        return Vec3f{leafC.x() + a * ax0.x() + b * ax1.x(), leafC.y() + a * ax0.y() + b * ax1.y(), fz + 1.0f};
       };
       const Vec3f up{0, 0, 1};
-      const Vec3f n{sgn * ax1.x, sgn * ax1.y, 0};
-      const Vec3f t = cross(n, up);
+      const Vec3f n{sgn * ax1.x(), sgn * ax1.y(), 0};
+      const Vec3f t = n.cross(up);
       addOrientedBox(mb_, at(along, sgn * (0.5f * leafT + 0.006f)), n, t, 0.006f, 0.025f, 0.035f, style_.metal, leafSem);
       addOrientedBox(mb_, at(along - 0.045f, sgn * (0.5f * leafT + 0.05f)), t, up, 0.06f, 0.009f, 0.009f, style_.metal,
                      leafSem);
@@ -167,9 +163,9 @@ void HouseBuilder::stairs() {
   for (int side = 0; side < 2; ++side) {
     const float yc = side == 0 ? st.y0 + 0.035f : st.y1 - 0.035f;
     const Vec3f bottom{x0, yc, 0.5f * st.rise + railH}, top{x1, yc, (float(st.risers) - 0.5f) * st.rise + railH};
-    const Vec3f mid{0.5f * (bottom.x + top.x), yc, 0.5f * (bottom.z + top.z)};
-    const float len = std::hypot(top.x - bottom.x, top.z - bottom.z);
-    const Vec3f u{(top.x - bottom.x) / len, 0, (top.z - bottom.z) / len};
+    const Vec3f mid{0.5f * (bottom.x() + top.x()), yc, 0.5f * (bottom.z() + top.z())};
+    const float len = std::hypot(top.x() - bottom.x(), top.z() - bottom.z());
+    const Vec3f u{(top.x() - bottom.x()) / len, 0, (top.z() - bottom.z()) / len};
     const int r = addObject(st.room, "railing", mid, u, {0, 1, 0}, {0.5f * len, 0.035f, 0.5f * railH});
     const SemanticIds rs{railCat, r, st.room};
     addOrientedBox(mb_, mid, u, {0, 1, 0}, 0.5f * len, 0.03f, 0.025f, style_.railing, rs);

@@ -6,28 +6,19 @@ namespace justask::scene {
 
 namespace {
 
-Vec3f sub(const Vec3f& a, const Vec3f& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-Vec3f cross(const Vec3f& a, const Vec3f& b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-Vec3f normalize(const Vec3f& v) {
-  const float l = std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
-  return l > 0 ? Vec3f{v.x / l, v.y / l, v.z / l} : Vec3f{0, 0, 1};
-}
-
 // Planar UV projection along the dominant axis of the normal, in metres / scale.
 Vec2f planarUv(const Vec3f& p, const Vec3f& n, float scale) {
-  const float ax = std::abs(n.x), ay = std::abs(n.y), az = std::abs(n.z);
-  if (az >= ax && az >= ay) return {p.x / scale, p.y / scale};
-  if (ax >= ay) return {p.y / scale, p.z / scale};
-  return {p.x / scale, p.z / scale};
+  const float ax = std::abs(n.x()), ay = std::abs(n.y()), az = std::abs(n.z());
+  if (az >= ax && az >= ay) return {p.x() / scale, p.y() / scale};
+  if (ax >= ay) return {p.y() / scale, p.z() / scale};
+  return {p.x() / scale, p.z() / scale};
 }
 
 }  // namespace
 
 void MeshBuilder::addTriangle(const Vec3f& a, const Vec3f& b, const Vec3f& c, int material,
                               const SemanticIds& sem, float uvScale) {
-  const Vec3f n = normalize(cross(sub(b, a), sub(c, a)));
+  const Vec3f n = normalizedOr((b - a).cross(c - a), Vec3f{0, 0, 1});
   const uint32_t base = uint32_t(s_.positions.size());
   for (const Vec3f* p : {&a, &b, &c}) {
     s_.positions.push_back(*p);
@@ -41,7 +32,7 @@ void MeshBuilder::addTriangle(const Vec3f& a, const Vec3f& b, const Vec3f& c, in
 
 void MeshBuilder::addQuad(const Vec3f& p0, const Vec3f& p1, const Vec3f& p2, const Vec3f& p3, int material,
                           const SemanticIds& sem, float uvScale) {
-  const Vec3f n = normalize(cross(sub(p1, p0), sub(p2, p0)));
+  const Vec3f n = normalizedOr((p1 - p0).cross(p2 - p0), Vec3f{0, 0, 1});
   const uint32_t base = uint32_t(s_.positions.size());
   for (const Vec3f* p : {&p0, &p1, &p2, &p3}) {
     s_.positions.push_back(*p);
@@ -78,7 +69,7 @@ void MeshBuilder::addCylinder(float cx, float cy, float z0, float radius, float 
     const float a0 = step * float(i), a1 = step * float(i + 1);
     const Vec3f p0{cx + radius * std::cos(a0), cy + radius * std::sin(a0), z0};
     const Vec3f p1{cx + radius * std::cos(a1), cy + radius * std::sin(a1), z0};
-    const Vec3f q0{p0.x, p0.y, z1}, q1{p1.x, p1.y, z1};
+    const Vec3f q0{p0.x(), p0.y(), z1}, q1{p1.x(), p1.y(), z1};
     addQuad(p0, p1, q1, q0, material, sem, uvScale);
     addTriangle(Vec3f{cx, cy, z1}, q0, q1, material, sem, uvScale);
     addTriangle(Vec3f{cx, cy, z0}, p1, p0, material, sem, uvScale);

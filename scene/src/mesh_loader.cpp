@@ -178,7 +178,7 @@ void readMaterials(const aiScene& ai, Scene& scene, TextureCache& textures) {
     }
     // glTF gives textured materials a white base colour; the flat colour (used without
     // textures) is then the texture's mean.
-    const bool white = mat.diffuse.x >= 0.999f && mat.diffuse.y >= 0.999f && mat.diffuse.z >= 0.999f;
+    const bool white = mat.diffuse.x() >= 0.999f && mat.diffuse.y() >= 0.999f && mat.diffuse.z() >= 0.999f;
     if (mat.texture >= 0 && white) mat.diffuse = meanColor(*scene.textures[size_t(mat.texture)]);
     scene.materials.push_back(std::move(mat));
   }
@@ -194,10 +194,6 @@ bool idsFromName(const std::string& name, SemanticIds& ids) {
     if (!std::isdigit(static_cast<unsigned char>(name[k]))) return false;
   }
   return parseSemanticMeshName(name.substr(0, dash), ids);
-}
-
-Vec3f cross(const Vec3f& a, const Vec3f& b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 
 /// Flattens the node tree into `scene` (positions, normals, uvs, colours, triangles).
@@ -217,7 +213,7 @@ class Flattener {
   const std::vector<unsigned>& triangleMesh() const { return triangleMesh_; }
 
  private:
-  Vec3f frame(const Vec3f& v) const { return yUp_ ? Vec3f{v.x, -v.z, v.y} : v; }
+  Vec3f frame(const Vec3f& v) const { return yUp_ ? Vec3f{v.x(), -v.z(), v.y()} : v; }
 
   void visit(const aiNode* node, const aiMatrix4x4& parent) {
     if (!node) return;
@@ -304,16 +300,13 @@ class Flattener {
       const Vec3f& a = s_.positions[i[0]];
       const Vec3f& b = s_.positions[i[1]];
       const Vec3f& c = s_.positions[i[2]];
-      const Vec3f n = cross({b.x - a.x, b.y - a.y, b.z - a.z}, {c.x - a.x, c.y - a.y, c.z - a.z});
-      for (int k = 0; k < 3; ++k) {
-        Vec3f& v = s_.normals[i[k]];
-        v = {v.x + n.x, v.y + n.y, v.z + n.z};
-      }
+      const Vec3f n = (b - a).cross(c - a);
+      for (int k = 0; k < 3; ++k) s_.normals[i[k]] += n;
     }
     for (size_t v = base; v < s_.normals.size(); ++v) {
       Vec3f& n = s_.normals[v];
-      const float len = std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z);
-      n = len > 0 && std::isfinite(len) ? Vec3f{n.x / len, n.y / len, n.z / len} : Vec3f{0, 0, 1};
+      const float len = length3(n);
+      n = len > 0 && std::isfinite(len) ? Vec3f(n / len) : Vec3f{0, 0, 1};
     }
   }
 

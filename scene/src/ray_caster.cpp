@@ -26,23 +26,14 @@ constexpr float kProfileTolerance = 0.03f;  // floor profile pieces: max deviati
 constexpr int kClearanceDirections = 8;
 constexpr int kRimSides = 16;
 
-Vec3f add(const Vec3f& a, const Vec3f& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-Vec3f sub(const Vec3f& a, const Vec3f& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-Vec3f scale(const Vec3f& a, float s) { return {a.x * s, a.y * s, a.z * s}; }
-float dot(const Vec3f& a, const Vec3f& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-float length(const Vec3f& a) { return std::sqrt(dot(a, a)); }
-Vec3f cross(const Vec3f& a, const Vec3f& b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-
 void initRay(RTCRay& ray, const Vec3f& origin, const Vec3f& dir, float tnear, float tfar) {
-  ray.org_x = origin.x;
-  ray.org_y = origin.y;
-  ray.org_z = origin.z;
+  ray.org_x = origin.x();
+  ray.org_y = origin.y();
+  ray.org_z = origin.z();
   ray.tnear = tnear;
-  ray.dir_x = dir.x;
-  ray.dir_y = dir.y;
-  ray.dir_z = dir.z;
+  ray.dir_x = dir.x();
+  ray.dir_y = dir.y();
+  ray.dir_z = dir.z();
   ray.time = 0.0f;
   ray.tfar = tfar;
   ray.mask = 0xFFFFFFFFu;
@@ -125,20 +116,20 @@ struct RayCaster::Impl {
     const size_t tri = rh.hit.primID;
     out.hit = true;
     out.distance = rh.ray.tfar;
-    out.point = add(origin, scale(dir, rh.ray.tfar));
+    out.point = origin + dir * rh.ray.tfar;
     out.triangle = int(tri);
     out.u = rh.hit.u;
     out.v = rh.hit.v;
     Vec3f n = tri < faceNormals.size() ? faceNormals[tri] : Vec3f{0, 0, 0};
-    if (dot(n, n) == 0.0f) {  // degenerate in float: use Embree's normal
+    if (dot3(n, n) == 0.0f) {  // degenerate in float: use Embree's normal
       n = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
-      const float l = length(n);
-      n = l > 0 ? scale(n, 1.0f / l) : scale(dir, -1.0f);
+      const float l = length3(n);
+      n = l > 0 ? Vec3f(n * (1.0f / l)) : Vec3f(-dir);
       out.frontFace = false;
     } else {
-      out.frontFace = dot(n, dir) < 0.0f;
+      out.frontFace = dot3(n, dir) < 0.0f;
     }
-    out.normal = dot(n, dir) > 0.0f ? scale(n, -1.0f) : n;
+    out.normal = dot3(n, dir) > 0.0f ? Vec3f(-n) : n;
     if (tri < scene->triangleSemantics.size()) out.semantics = scene->triangleSemantics[tri];
   }
 };
@@ -162,9 +153,9 @@ RayCaster::RayCaster(std::shared_ptr<const Scene> scene, RayKernels kernels) : i
     const Vec3f& a = s.positions[s.indices[3 * t]];
     const Vec3f& b = s.positions[s.indices[3 * t + 1]];
     const Vec3f& c = s.positions[s.indices[3 * t + 2]];
-    const Vec3f n = cross(sub(b, a), sub(c, a));
-    const float l = length(n);
-    m.faceNormals[t] = l > 0 && std::isfinite(l) ? scale(n, 1.0f / l) : Vec3f{0, 0, 0};
+    const Vec3f n = (b - a).cross(c - a);
+    const float l = length3(n);
+    m.faceNormals[t] = l > 0 && std::isfinite(l) ? Vec3f(n * (1.0f / l)) : Vec3f{0, 0, 0};
   }
 
   // Portable: Embree's SSE4.2 kernels, which every x86-64 CPU that Embree runs on has.
@@ -195,9 +186,9 @@ RayCaster::RayCaster(std::shared_ptr<const Scene> scene, RayKernels kernels) : i
         throw Error("Embree: cannot allocate buffers for scene '" + src + "'");
       }
       for (size_t i = 0; i < nv; ++i) {
-        vertices[3 * i] = s.positions[i].x;
-        vertices[3 * i + 1] = s.positions[i].y;
-        vertices[3 * i + 2] = s.positions[i].z;
+        vertices[3 * i] = s.positions[i].x();
+        vertices[3 * i + 1] = s.positions[i].y();
+        vertices[3 * i + 2] = s.positions[i].z();
       }
       std::memcpy(indices, s.indices.data(), nt * 3 * sizeof(unsigned));
       rtcCommitGeometry(geom);
@@ -221,9 +212,9 @@ const Scene& RayCaster::scene() const { return *impl_->scene; }
 std::shared_ptr<const Scene> RayCaster::sharedScene() const { return impl_->scene; }
 
 RayHit RayCaster::closestHit(const Vec3f& origin, const Vec3f& dir, float tnear, float tfar) const {
-  const float l = length(dir);
+  const float l = length3(dir);
   if (!(l > 0) || !(tfar > tnear)) return RayHit{};
-  const Vec3f u = scale(dir, 1.0f / l);
+  const Vec3f u = dir * (1.0f / l);
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   RTCRayHit rh;
@@ -235,19 +226,19 @@ RayHit RayCaster::closestHit(const Vec3f& origin, const Vec3f& dir, float tnear,
 }
 
 bool RayCaster::occludedRay(const Vec3f& origin, const Vec3f& dir, float tnear, float tfar) const {
-  const float l = length(dir);
+  const float l = length3(dir);
   if (!(l > 0) || !(tfar > tnear)) return false;
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   RTCRay ray;
-  initRay(ray, origin, scale(dir, 1.0f / l), std::max(tnear, 0.0f), tfar);
+  initRay(ray, origin, dir * (1.0f / l), std::max(tnear, 0.0f), tfar);
   rtcOccluded1(impl_->rtcScene, &ctx, &ray);
   return ray.tfar < 0.0f;  // Embree sets tfar to -inf on a hit
 }
 
 bool RayCaster::occluded(const Vec3f& from, const Vec3f& to) const {
-  const Vec3f d = sub(to, from);
-  const float l = length(d);
+  const Vec3f d = to - from;
+  const float l = length3(d);
   if (!(l > 2 * kSegmentTrim)) return false;
   return occludedRay(from, d, kSegmentTrim, l - kSegmentTrim);
 }
@@ -260,8 +251,8 @@ std::vector<RayHit> RayCaster::surfacesBelow(float x, float y, float topZ, float
   for (int guard = 0; guard < 1024; ++guard) {
     const RayHit h = closestHit(origin, down, tnear, 1e30f);
     if (!h.hit) break;
-    if (h.normal.z >= minNormalZ) {
-      if (out.empty() || out.back().point.z - h.point.z > kFloorMerge) {
+    if (h.normal.z() >= minNormalZ) {
+      if (out.empty() || out.back().point.z() - h.point.z() > kFloorMerge) {
         out.push_back(h);
       } else if (h.frontFace && !out.back().frontFace) {
         out.back() = h;  // coincident surfaces: prefer the one facing up
@@ -275,14 +266,14 @@ std::vector<RayHit> RayCaster::surfacesBelow(float x, float y, float topZ, float
 
 std::vector<float> RayCaster::floorsBelow(float x, float y, float topZ, float minNormalZ) const {
   std::vector<float> out;
-  for (const RayHit& h : surfacesBelow(x, y, topZ, minNormalZ)) out.push_back(h.point.z);
+  for (const RayHit& h : surfacesBelow(x, y, topZ, minNormalZ)) out.push_back(h.point.z());
   return out;
 }
 
 bool RayCaster::standable(const Vec3f& floor, float radius, float bodyHeight, float maxStep) const {
   // Headroom.
   if (bodyHeight > kHeadroomLift &&
-      occludedRay({floor.x, floor.y, floor.z + kHeadroomLift}, {0, 0, 1}, 0.0f, bodyHeight - kHeadroomLift)) {
+      occludedRay({floor.x(), floor.y(), floor.z() + kHeadroomLift}, {0, 0, 1}, 0.0f, bodyHeight - kHeadroomLift)) {
     return false;
   }
   // Obstacles within the footprint, above the largest step: spokes from the centre, and the
@@ -293,25 +284,25 @@ bool RayCaster::standable(const Vec3f& floor, float radius, float bodyHeight, fl
     const float a = 2.0f * kPi * float(d) / float(kClearanceDirections);
     const Vec3f dir{std::cos(a), std::sin(a), 0};
     for (float h : heights) {
-      if (occludedRay({floor.x, floor.y, floor.z + h}, dir, 0.0f, radius)) return false;
+      if (occludedRay({floor.x(), floor.y(), floor.z() + h}, dir, 0.0f, radius)) return false;
     }
   }
   const float rim = radius / std::cos(kPi / float(kRimSides));
   for (int d = 0; d < kRimSides; ++d) {
     const float a0 = 2.0f * kPi * float(d) / float(kRimSides), a1 = 2.0f * kPi * float(d + 1) / float(kRimSides);
     for (float h : heights) {
-      const Vec3f p0{floor.x + rim * std::cos(a0), floor.y + rim * std::sin(a0), floor.z + h};
-      const Vec3f p1{floor.x + rim * std::cos(a1), floor.y + rim * std::sin(a1), floor.z + h};
-      if (occludedRay(p0, sub(p1, p0), 0.0f, length(sub(p1, p0)))) return false;
+      const Vec3f p0{floor.x() + rim * std::cos(a0), floor.y() + rim * std::sin(a0), floor.z() + h};
+      const Vec3f p1{floor.x() + rim * std::cos(a1), floor.y() + rim * std::sin(a1), floor.z() + h};
+      if (occludedRay(p0, p1 - p0, 0.0f, length3(p1 - p0))) return false;
     }
   }
   // Floor under the footprint's rim (no cliff within the radius).
   for (int d = 0; d < kClearanceDirections; ++d) {
     const float a = 2.0f * 3.14159265358979f * (float(d) + 0.5f) / float(kClearanceDirections);
-    const Vec3f p{floor.x + 0.9f * radius * std::cos(a), floor.y + 0.9f * radius * std::sin(a),
-                  floor.z + maxStep + kProbeLift};
+    const Vec3f p{floor.x() + 0.9f * radius * std::cos(a), floor.y() + 0.9f * radius * std::sin(a),
+                  floor.z() + maxStep + kProbeLift};
     const RayHit h = closestHit(p, {0, 0, -1}, 0.0f, 2 * (maxStep + kProbeLift));
-    if (!h.hit || h.normal.z < kMinFloorNormalZ) return false;
+    if (!h.hit || h.normal.z() < kMinFloorNormalZ) return false;
   }
   return true;
 }
@@ -319,14 +310,14 @@ bool RayCaster::standable(const Vec3f& floor, float radius, float bodyHeight, fl
 bool RayCaster::clearSweep(const Vec3f& a, const Vec3f& b, float radius, float bodyHeight,
                            float maxStep) const {
   if (!standable(a, radius, bodyHeight, maxStep) || !standable(b, radius, bodyHeight, maxStep)) return false;
-  const float dx = b.x - a.x, dy = b.y - a.y;
+  const float dx = b.x() - a.x(), dy = b.y() - a.y();
   const float len = std::sqrt(dx * dx + dy * dy);
-  if (len < 1e-3f) return std::abs(b.z - a.z) <= maxStep;
+  if (len < 1e-3f) return std::abs(b.z() - a.z()) <= maxStep;
   const std::vector<float> heights = clearanceHeights(bodyHeight, maxStep);
   // Quick reject on level paths: a ray at mid-body height along the centre line.
-  if (std::abs(b.z - a.z) <= 0.05f) {
+  if (std::abs(b.z() - a.z()) <= 0.05f) {
     const float h = 0.5f * (maxStep + bodyHeight);
-    if (occluded({a.x, a.y, a.z + h}, {b.x, b.y, b.z + h})) return false;
+    if (occluded({a.x(), a.y(), a.z() + h}, {b.x(), b.y(), b.z() + h})) return false;
   }
   const float ux = dx / len, uy = dy / len;
   const int n = std::max(1, int(std::ceil(len / kSampleStep)));
@@ -334,22 +325,22 @@ bool RayCaster::clearSweep(const Vec3f& a, const Vec3f& b, float radius, float b
   const float offsets[5] = {0.0f, -radius, radius, -0.5f * radius, 0.5f * radius};
   for (float off : offsets) {
     // Floor profile along this line, following steps of at most maxStep.
-    float zc = a.z;
+    float zc = a.z();
     for (int k = 0; k <= n; ++k) {
       const float t = len * float(k) / float(n);
-      const float x = a.x + ux * t - uy * off, y = a.y + uy * t + ux * off;
+      const float x = a.x() + ux * t - uy * off, y = a.y() + uy * t + ux * off;
       const RayHit h = closestHit({x, y, zc + maxStep + kProbeLift}, {0, 0, -1}, 0.0f,
                                   2 * (maxStep + kProbeLift));
-      if (!h.hit || h.normal.z < kMinFloorNormalZ) return false;
-      const float z = h.point.z;
+      if (!h.hit || h.normal.z() < kMinFloorNormalZ) return false;
+      const float z = h.point.z();
       if (k > 0 && std::abs(z - zc) > maxStep) return false;
       zc = z;
       profile[size_t(k)] = {x, y, z};
     }
-    if (std::abs(zc - b.z) > maxStep) return false;
+    if (std::abs(zc - b.z()) > maxStep) return false;
     // Nothing overhead between the largest step and the top of the body.
     for (const Vec3f& p : profile) {
-      if (occludedRay({p.x, p.y, p.z + maxStep + kProbeLift}, {0, 0, 1}, 0.0f,
+      if (occludedRay({p.x(), p.y(), p.z() + maxStep + kProbeLift}, {0, 0, 1}, 0.0f,
                       bodyHeight - maxStep - kProbeLift)) {
         return false;
       }
@@ -363,8 +354,8 @@ bool RayCaster::clearSweep(const Vec3f& a, const Vec3f& b, float radius, float b
         bool linear = true;
         for (int j = k0 + 1; j < k2 && linear; ++j) {
           const float f = float(j - k0) / float(k2 - k0);
-          const float zl = profile[size_t(k0)].z + f * (profile[size_t(k2)].z - profile[size_t(k0)].z);
-          linear = std::abs(profile[size_t(j)].z - zl) <= kProfileTolerance;
+          const float zl = profile[size_t(k0)].z() + f * (profile[size_t(k2)].z() - profile[size_t(k0)].z());
+          linear = std::abs(profile[size_t(j)].z() - zl) <= kProfileTolerance;
         }
         if (!linear) break;
         k1 = k2;
@@ -372,7 +363,7 @@ bool RayCaster::clearSweep(const Vec3f& a, const Vec3f& b, float radius, float b
       const Vec3f& p0 = profile[size_t(k0)];
       const Vec3f& p1 = profile[size_t(k1)];
       for (float h : heights) {
-        if (occluded({p0.x, p0.y, p0.z + h}, {p1.x, p1.y, p1.z + h})) return false;
+        if (occluded({p0.x(), p0.y(), p0.z() + h}, {p1.x(), p1.y(), p1.z() + h})) return false;
       }
       k0 = k1;
     }
@@ -392,8 +383,8 @@ void RayCaster::intersect(const Vec3f* origins, const Vec3f* dirs, size_t count,
     const size_t m = std::min(kChunk, count - begin);
     for (size_t i = 0; i < m; ++i) {
       const Vec3f& d = dirs[begin + i];
-      const float l = length(d);
-      units[i] = l > 0 ? scale(d, 1.0f / l) : Vec3f{0, 0, 1};
+      const float l = length3(d);
+      units[i] = l > 0 ? Vec3f(d * (1.0f / l)) : Vec3f{0, 0, 1};
       // A zero direction gets an empty interval: no hit, as closestHit.
       initRayHit(rays[i], origins[begin + i], units[i], 0.0f, l > 0 && tfar > 0 ? tfar : -1.0f);
     }

@@ -9,12 +9,12 @@
 namespace justask::scene {
 
 void Bounds::extend(const Vec3f& p) {
-  min = {std::min(min.x, p.x), std::min(min.y, p.y), std::min(min.z, p.z)};
-  max = {std::max(max.x, p.x), std::max(max.y, p.y), std::max(max.z, p.z)};
+  min = min.cwiseMin(p);
+  max = max.cwiseMax(p);
 }
 
 namespace {
-bool finite(const Vec3f& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool finite(const Vec3f& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
 }  // namespace
 
 void Scene::finalize() {
@@ -59,17 +59,10 @@ void Scene::finalize() {
       const Vec3f& a = positions[indices[3 * t]];
       const Vec3f& b = positions[indices[3 * t + 1]];
       const Vec3f& c = positions[indices[3 * t + 2]];
-      const Vec3f e1{b.x - a.x, b.y - a.y, b.z - a.z}, e2{c.x - a.x, c.y - a.y, c.z - a.z};
-      const Vec3f n{e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z, e1.x * e2.y - e1.y * e2.x};
-      for (int k = 0; k < 3; ++k) {
-        Vec3f& v = normals[indices[3 * t + size_t(k)]];
-        v = {v.x + n.x, v.y + n.y, v.z + n.z};
-      }
+      const Vec3f n = (b - a).cross(c - a);
+      for (int k = 0; k < 3; ++k) normals[indices[3 * t + size_t(k)]] += n;
     }
-    for (auto& n : normals) {
-      const float len = std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z);
-      n = len > 0 ? Vec3f{n.x / len, n.y / len, n.z / len} : Vec3f{0, 0, 1};
-    }
+    for (auto& n : normals) n = normalizedOr(n, Vec3f{0, 0, 1});
   }
   bounds = Bounds{};
   for (const auto& p : positions) bounds.extend(p);

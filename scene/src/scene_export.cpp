@@ -245,20 +245,20 @@ std::string glbBytes(const Scene& s, const std::vector<std::string>& png) {
       for (int c = 0; c < 3; ++c) {
         const uint32_t v = s.indices[3 * size_t(t) + size_t(c)];
         if (remap[v] < 0) {
-          float key[11] = {s.positions[v].x, s.positions[v].y, s.positions[v].z, 0, 0, 0, 0, 0, 0, 0, 0};
+          float key[11] = {s.positions[v].x(), s.positions[v].y(), s.positions[v].z(), 0, 0, 0, 0, 0, 0, 0, 0};
           if (hasNormals) {
-            key[3] = s.normals[v].x;
-            key[4] = s.normals[v].y;
-            key[5] = s.normals[v].z;
+            key[3] = s.normals[v].x();
+            key[4] = s.normals[v].y();
+            key[5] = s.normals[v].z();
           }
           if (hasUv) {
-            key[6] = s.uvs[v].x;
-            key[7] = 1.0f - s.uvs[v].y;  // glTF: v = 0 at the image's top
+            key[6] = s.uvs[v].x();
+            key[7] = 1.0f - s.uvs[v].y();  // glTF: v = 0 at the image's top
           }
           if (hasColors) {
-            key[8] = s.colors[v].x;
-            key[9] = s.colors[v].y;
-            key[10] = s.colors[v].z;
+            key[8] = s.colors[v].x();
+            key[9] = s.colors[v].y();
+            key[10] = s.colors[v].z();
           }
           const std::string k(reinterpret_cast<const char*>(key), sizeof(key));
           auto [it, inserted] = seen.emplace(k, uint32_t(pos.size() / 3));
@@ -303,12 +303,12 @@ std::string glbBytes(const Scene& s, const std::vector<std::string>& png) {
     const Material m = k < s.materials.size() ? s.materials[k] : Material{"default", {0.8f, 0.8f, 0.8f}, -1};
     const bool textured = hasTexture(s, m, png);
     const Vec3f c = textured ? Vec3f{1, 1, 1} : m.diffuse;  // a texture is not tinted
-    std::string pbr = "\"baseColorFactor\":[" + jsonFloat(c.x) + "," + jsonFloat(c.y) + "," + jsonFloat(c.z) + ",1]";
+    std::string pbr = "\"baseColorFactor\":[" + jsonFloat(c.x()) + "," + jsonFloat(c.y()) + "," + jsonFloat(c.z()) + ",1]";
     if (textured) pbr += ",\"baseColorTexture\":{\"index\":" + std::to_string(textureIndex[size_t(m.texture)]) + "}";
     pbr += ",\"metallicFactor\":0,\"roughnessFactor\":0.9";
     materials.push_back("{\"name\":" + jsonString(matNames[k]) + ",\"pbrMetallicRoughness\":{" + pbr +
-                        "},\"extras\":{\"diffuse\":[" + jsonFloat(m.diffuse.x) + "," + jsonFloat(m.diffuse.y) + "," +
-                        jsonFloat(m.diffuse.z) + "]}}");
+                        "},\"extras\":{\"diffuse\":[" + jsonFloat(m.diffuse.x()) + "," + jsonFloat(m.diffuse.y()) + "," +
+                        jsonFloat(m.diffuse.z()) + "]}}");
   }
   while (b.bin().size() % 4) b.bin().push_back('\0');
 
@@ -408,8 +408,8 @@ ObjText objBytes(const Scene& s, const std::string& mtlName, const std::vector<s
         if (vId[v]) continue;
         bool isNew = false;
         const Vec3f& p = s.positions[v];
-        std::array<int64_t, 6> key{quantize(p.x, 1e4), quantize(p.y, 1e4), quantize(p.z, 1e4), 0, 0, 0};
-        if (hasColors) key = {key[0], key[1], key[2], quantize(s.colors[v].x, 1e3), quantize(s.colors[v].y, 1e3), quantize(s.colors[v].z, 1e3)};
+        std::array<int64_t, 6> key{quantize(p.x(), 1e4), quantize(p.y(), 1e4), quantize(p.z(), 1e4), 0, 0, 0};
+        if (hasColors) key = {key[0], key[1], key[2], quantize(s.colors[v].x(), 1e3), quantize(s.colors[v].y(), 1e3), quantize(s.colors[v].z(), 1e3)};
         vId[v] = vd.add(key, isNew);
         if (isNew) {
           vText += "v ";
@@ -425,7 +425,7 @@ ObjText objBytes(const Scene& s, const std::string& mtlName, const std::vector<s
           }
         }
         if (hasUv) {
-          const std::array<int64_t, 6> uk{quantize(s.uvs[v].x, 1e5), quantize(s.uvs[v].y, 1e5), 0, 0, 0, 0};
+          const std::array<int64_t, 6> uk{quantize(s.uvs[v].x(), 1e5), quantize(s.uvs[v].y(), 1e5), 0, 0, 0, 0};
           tId[v] = td.add(uk, isNew);
           if (isNew) {
             tText += "vt ";
@@ -437,7 +437,7 @@ ObjText objBytes(const Scene& s, const std::string& mtlName, const std::vector<s
         }
         if (hasNormals) {
           const Vec3f& n = s.normals[v];
-          const std::array<int64_t, 6> nk{quantize(n.x, 1e4), quantize(n.y, 1e4), quantize(n.z, 1e4), 0, 0, 0};
+          const std::array<int64_t, 6> nk{quantize(n.x(), 1e4), quantize(n.y(), 1e4), quantize(n.z(), 1e4), 0, 0, 0};
           nId[v] = nd.add(nk, isNew);
           if (isNew) {
             nText += "vn ";
@@ -495,7 +495,7 @@ ObjText objBytes(const Scene& s, const std::string& mtlName, const std::vector<s
       m += '\n';
     };
     color("Ka", 0, 0, 0);
-    color("Kd", mat.diffuse.x, mat.diffuse.y, mat.diffuse.z);
+    color("Kd", mat.diffuse.x(), mat.diffuse.y(), mat.diffuse.z());
     color("Ks", 0, 0, 0);
     m += "d 1.0\nillum 1\n";
     if (hasTexture(s, mat, png)) m += "map_Kd textures/" + texNames[size_t(mat.texture)] + ".png\n";

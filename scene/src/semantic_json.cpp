@@ -18,15 +18,15 @@ namespace {
 
 // Rounded to 0.1 mm so that the text is short and stable.
 double r4(float v) { return std::round(double(v) * 10000.0) / 10000.0; }
-ordered vec3(const Vec3f& v) { return ordered::array({r4(v.x), r4(v.y), r4(v.z)}); }
+ordered vec3(const Vec3f& v) { return ordered::array({r4(v.x()), r4(v.y()), r4(v.z())}); }
 
 Vec3f readVec3(const json& j, const std::string& path, const std::string& where, const char* key) {
   auto it = j.find(key);
   if (it == j.end() || !it->is_array() || it->size() != 3) {
     throw FormatError(path, where, std::string("key '") + key + "': expected [x, y, z]");
   }
-  Vec3f v;
-  float* out[3] = {&v.x, &v.y, &v.z};
+  Vec3f v = Vec3f::Zero();
+  float* out[3] = {&v.x(), &v.y(), &v.z()};
   for (size_t k = 0; k < 3; ++k) {
     if (!(*it)[k].is_number()) throw FormatError(path, where, std::string("key '") + key + "': expected numbers");
     *out[k] = (*it)[k].get<float>();
@@ -46,7 +46,7 @@ std::string semanticJson(const Scene& scene) {
   j["rooms"] = ordered::array();
   for (const auto& r : scene.rooms) {
     ordered poly = ordered::array();
-    for (const auto& p : r.polygon) poly.push_back({r4(p.x), r4(p.y)});
+    for (const auto& p : r.polygon) poly.push_back({r4(p.x()), r4(p.y())});
     j["rooms"].push_back({{"index", r.index},
                           {"code", std::string(1, r.code)},
                           {"type", r.type},

@@ -61,7 +61,7 @@ std::string roomWord(const scene::Room& r) {
   }
 }
 
-double headingOf(const navgraph::Vec3& a, const navgraph::Vec3& b) { return std::atan2(b.x - a.x, b.y - a.y); }
+double headingOf(const navgraph::Vec3& a, const navgraph::Vec3& b) { return std::atan2(b.x() - a.x(), b.y() - a.y()); }
 
 template <typename T>
 const T& pick(const std::vector<T>& v, std::mt19937_64& rng) {
@@ -129,10 +129,10 @@ std::vector<int> visibleObjects(const Scene& scene, const scene::RayCaster& rays
   std::vector<std::pair<double, int>> found;
   for (const auto& o : scene.objects) {
     if (!salient(o)) continue;
-    const double dx = o.center.x - cam.x, dy = o.center.y - cam.y, dz = o.center.z - cam.z;
+    const double dx = o.center.x() - cam.x(), dy = o.center.y() - cam.y(), dz = o.center.z() - cam.z();
     const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
     if (d > radius || std::abs(dz) > 2.0 || d < 1e-3) continue;
-    const Vec3f origin{float(cam.x), float(cam.y), float(cam.z)};
+    const Vec3f origin{float(cam.x()), float(cam.y()), float(cam.z())};
     const Vec3f dir{float(dx / d), float(dy / d), float(dz / d)};
     const scene::RayHit hit = rays.closestHit(origin, dir, 0.0f, float(d) + 0.05f);
     // Seen when the ray reaches the object itself, or nothing stands in front of its centre.
@@ -150,7 +150,7 @@ PathFacts readPath(const navgraph::NavGraph& g, const std::vector<int>& path, do
   PathFacts f;
   for (size_t i = 0; i < path.size(); ++i) {
     const navgraph::Viewpoint& v = g.viewpoint(path[i]);
-    f.rooms.push_back(roomAt(scene, v.position.x, v.position.y, v.floorHeight()));
+    f.rooms.push_back(roomAt(scene, v.position.x(), v.position.y(), v.floorHeight()));
     f.objects.push_back(visibleObjects(scene, rays, v.position, radius));
   }
   double prev = startHeading;
@@ -159,7 +159,7 @@ PathFacts readPath(const navgraph::NavGraph& g, const std::vector<int>& path, do
     const navgraph::Vec3& b = g.viewpoint(path[i + 1]).position;
     const double h = headingOf(a, b);
     f.turns.push_back(navgraph::wrapToPi(h - prev));
-    f.climbs.push_back(b.z - a.z);
+    f.climbs.push_back(b.z() - a.z());
     prev = h;
   }
   f.turns.push_back(0.0);
@@ -297,20 +297,20 @@ int roomAt(const Scene& scene, double x, double y, double floorZ) {
   int best = -1;
   double bestArea = 1e30;
   for (const auto& r : scene.rooms) {
-    if (floorZ < r.box.min.z - 0.5 || floorZ > r.box.max.z - 0.3) continue;
+    if (floorZ < r.box.min.z() - 0.5 || floorZ > r.box.max.z() - 0.3) continue;
     bool inside = false;
     if (r.polygon.size() >= 3) {
       for (size_t i = 0, j = r.polygon.size() - 1; i < r.polygon.size(); j = i++) {
         const auto& a = r.polygon[i];
         const auto& b = r.polygon[j];
-        if ((a.y > y) != (b.y > y) && x < (b.x - a.x) * (y - a.y) / (b.y - a.y) + a.x) inside = !inside;
+        if ((a.y() > y) != (b.y() > y) && x < (b.x() - a.x()) * (y - a.y()) / (b.y() - a.y()) + a.x()) inside = !inside;
       }
     } else {
-      inside = x >= r.box.min.x && x <= r.box.max.x && y >= r.box.min.y && y <= r.box.max.y;
+      inside = x >= r.box.min.x() && x <= r.box.max.x() && y >= r.box.min.y() && y <= r.box.max.y();
     }
     if (!inside) continue;
     // Nested regions (e.g. stairs inside a hall): the smallest wins.
-    const double area = double(r.box.max.x - r.box.min.x) * double(r.box.max.y - r.box.min.y);
+    const double area = double(r.box.max.x() - r.box.min.x()) * double(r.box.max.y() - r.box.min.y());
     if (area < bestArea) {
       bestArea = area;
       best = r.index;

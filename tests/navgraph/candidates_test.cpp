@@ -79,8 +79,8 @@ TEST(CandidateViews, NavigableIndexMatchesTheViewsNavigableList) {
       // Heading relative to base 5 * 30 degrees, and the absolute direction of the target.
       EXPECT_NEAR(c.heading, wrapToPi(c.absHeading - 5 * kHeadingIncrement), 1e-12);
       const Vec3& q = c.viewpoint->position;
-      EXPECT_NEAR(std::cos(c.absHeading), q.y / std::hypot(q.x, q.y), 1e-5);
-      EXPECT_NEAR(std::sin(c.absHeading), q.x / std::hypot(q.x, q.y), 1e-5);
+      EXPECT_NEAR(std::cos(c.absHeading), q.y() / std::hypot(q.x(), q.y()), 1e-5);
+      EXPECT_NEAR(std::sin(c.absHeading), q.x() / std::hypot(q.x(), q.y()), 1e-5);
     }
   }
 }

@@ -111,9 +111,9 @@ TEST(GraphBuilder, TwoRoomsDoorwayNotWall) {
     const Vec3& b = g.viewpoint(e.b).position;
     EXPECT_TRUE(g.unobstructed(e.a, e.b) && g.unobstructed(e.b, e.a));
     EXPECT_TRUE(g.visible(e.a, e.b));  // travelled straight, so in sight
-    if ((a.x - kWallX) * (b.x - kWallX) >= 0) continue;
-    const double t = (kWallX - a.x) / (b.x - a.x);
-    const double y = a.y + t * (b.y - a.y);
+    if ((a.x() - kWallX) * (b.x() - kWallX) >= 0) continue;
+    const double t = (kWallX - a.x()) / (b.x() - a.x());
+    const double y = a.y() + t * (b.y() - a.y());
     EXPECT_GE(y, kDoorLo + robot.baseRadius - 0.01) << g.viewpoint(e.a).id << " - " << g.viewpoint(e.b).id;
     EXPECT_LE(y, kDoorHi - robot.baseRadius + 0.01) << g.viewpoint(e.a).id << " - " << g.viewpoint(e.b).id;
     ++through;
@@ -121,7 +121,7 @@ TEST(GraphBuilder, TwoRoomsDoorwayNotWall) {
   EXPECT_GE(through, 1);
   // Viewpoints are spread over both rooms.
   int left = 0;
-  for (const Viewpoint& v : g.viewpoints()) left += v.position.x < kWallX ? 1 : 0;
+  for (const Viewpoint& v : g.viewpoints()) left += v.position.x() < kWallX ? 1 : 0;
   EXPECT_GE(left, 2);
   EXPECT_GE(g.size() - left, 2);
   const GraphStats st = statsOf(r);
@@ -179,9 +179,9 @@ TEST(GraphBuilder, StaircaseViewpointsOnTreadsJoinBothFloors) {
       ++treads;
       // On a tread: a whole number of rises up, over the staircase.
       EXPECT_NEAR(f / kRise, std::round(f / kRise), 1e-3) << f;
-      EXPECT_GT(v.position.x, 4.0);
-      EXPECT_GT(v.position.y, 1.5);
-      EXPECT_LT(v.position.y, 2.5);
+      EXPECT_GT(v.position.x(), 4.0);
+      EXPECT_GT(v.position.y(), 1.5);
+      EXPECT_LT(v.position.y(), 2.5);
     }
   }
   EXPECT_GE(treads, 1);
@@ -193,7 +193,7 @@ TEST(GraphBuilder, StaircaseViewpointsOnTreadsJoinBothFloors) {
     // No edge climbs more than the staircase's slope allows.
     const Vec3& a = g.viewpoint(path[k]).position;
     const Vec3& b = g.viewpoint(path[k + 1]).position;
-    EXPECT_LE(std::abs(b.z - a.z), kRise / kRun * std::hypot(b.x - a.x, b.y - a.y) + kRise + 0.01);
+    EXPECT_LE(std::abs(b.z() - a.z()), kRise / kRun * std::hypot(b.x() - a.x(), b.y() - a.y()) + kRise + 0.01);
   }
 }
 

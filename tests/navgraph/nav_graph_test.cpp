@@ -49,8 +49,8 @@ TEST(NavGraph, ParsesViewpointsAndEdges) {
   EXPECT_EQ(g->numIncluded(), 4);
   EXPECT_EQ(g->index("c"), 2);
   EXPECT_EQ(g->find("zzz"), -1);
-  EXPECT_DOUBLE_EQ(g->viewpoint(3).position.x, 3.0);
-  EXPECT_DOUBLE_EQ(g->viewpoint(3).position.y, 2.0);
+  EXPECT_DOUBLE_EQ(g->viewpoint(3).position.x(), 3.0);
+  EXPECT_DOUBLE_EQ(g->viewpoint(3).position.y(), 2.0);
   EXPECT_DOUBLE_EQ(g->viewpoint(3).floorHeight(), 0.0);
   EXPECT_FALSE(g->viewpoint(4).included);
   // Undirected edges between included viewpoints: a-b, b-c, b-d (one-way b->d counts).

@@ -161,7 +161,7 @@ void checkAgainstRules(const SimState& s, double cosHalf, double tol) {
   std::set<std::string> expected;
   for (const auto& e : g.navigable(s.location->index)) {
     const Vec3& q = g.viewpoint(e.target).position;
-    const double dx = q.x - p.x, dy = q.y - p.y;
+    const double dx = q.x() - p.x(), dy = q.y() - p.y();
     const double dot = (dx * std::sin(s.heading) + dy * std::cos(s.heading)) / std::hypot(dx, dy);
     if (std::abs(dot - cosHalf) < 1e-6) return;  // too close to the FOV edge to judge in double
     if (dot >= cosHalf) expected.insert(g.viewpoint(e.target).id);
@@ -179,12 +179,12 @@ void checkAgainstRules(const SimState& s, double cosHalf, double tol) {
   for (size_t k = 1; k < nav.size(); ++k) {
     const auto& n = nav[k];
     const double h = s.heading + n.relHeading, e = s.elevation + n.relElevation;
-    const Vec3 r{p.x + n.relDistance * std::cos(e) * std::sin(h),
-                 p.y + n.relDistance * std::cos(e) * std::cos(h), p.z + n.relDistance * std::sin(e)};
+    const Vec3 r{p.x() + n.relDistance * std::cos(e) * std::sin(h),
+                 p.y() + n.relDistance * std::cos(e) * std::cos(h), p.z() + n.relDistance * std::sin(e)};
     const Vec3& q = n.viewpoint->position;
-    EXPECT_NEAR(r.x, q.x, tol);
-    EXPECT_NEAR(r.y, q.y, tol);
-    EXPECT_NEAR(r.z, q.z, tol);
+    EXPECT_NEAR(r.x(), q.x(), tol);
+    EXPECT_NEAR(r.y(), q.y(), tol);
+    EXPECT_NEAR(r.z(), q.z(), tol);
     EXPECT_LE(std::abs(n.relHeading), std::acos(cosHalf) + 1e-6);
   }
 }

@@ -29,16 +29,16 @@ std::vector<CameraPose> posesIn(const scene::Scene& house) {
   std::vector<CameraPose> out;
   for (size_t k = 0; k < house.rooms.size() && out.size() < 4; ++k) {
     const auto& r = house.rooms[k];
-    if (r.code == 's' || r.box.empty() || r.box.max.x - r.box.min.x < 1.5f || r.box.max.y - r.box.min.y < 1.5f) {
+    if (r.code == 's' || r.box.empty() || r.box.max.x() - r.box.min.x() < 1.5f || r.box.max.y() - r.box.min.y() < 1.5f) {
       continue;
     }
-    const double cx = (r.box.min.x + r.box.max.x) / 2, cy = (r.box.min.y + r.box.max.y) / 2;
+    const double cx = (r.box.min.x() + r.box.max.x()) / 2, cy = (r.box.min.y() + r.box.max.y()) / 2;
     const double h = 0.9 + 1.7 * double(out.size());
     const double e = out.size() % 2 ? -0.25 : 0.1;
     if (out.size() % 2) {
-      out.push_back({(cx + r.box.min.x + 0.4) / 2, (cy + r.box.min.y + 0.4) / 2, r.box.min.z + 1.5, h, e});
+      out.push_back({(cx + r.box.min.x() + 0.4) / 2, (cy + r.box.min.y() + 0.4) / 2, r.box.min.z() + 1.5, h, e});
     } else {
-      out.push_back({cx, cy, r.box.min.z + 1.5, h, e});
+      out.push_back({cx, cy, r.box.min.z() + 1.5, h, e});
     }
   }
   return out;

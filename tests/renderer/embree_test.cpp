@@ -171,7 +171,7 @@ TEST(EmbreeRenderer, LitAndUnlitColoursFollowTheFormula) {
         int face = -1;
         boxHit(pose, d, face);
         const double* c = face == 4 ? floorC : face == 5 ? ceilC : nullptr;
-        const double a[3] = {c ? c[0] : albedo.x, c ? c[1] : albedo.y, c ? c[2] : albedo.z};
+        const double a[3] = {c ? c[0] : albedo.x(), c ? c[1] : albedo.y(), c ? c[2] : albedo.z()};
         // Face normals are axis aligned: |n . v| = |d_axis| / |d|.
         const int axis = face / 2;
         const double ndotv = std::abs(d[size_t(axis)]) / norm(d);
@@ -319,9 +319,9 @@ TEST(EmbreeRenderer, AntialiasAveragesSubsamples) {
   s.height = 36;
   s.depth = true;
   s.semantic = true;
-  const Vec3f c{(scene->rooms[0].box.min.x + scene->rooms[0].box.max.x) / 2,
-                (scene->rooms[0].box.min.y + scene->rooms[0].box.max.y) / 2, scene->rooms[0].box.min.z + 1.5f};
-  const CameraPose pose{c.x, c.y, c.z, 0.7, -0.2};
+  const Vec3f c{(scene->rooms[0].box.min.x() + scene->rooms[0].box.max.x()) / 2,
+                (scene->rooms[0].box.min.y() + scene->rooms[0].box.max.y()) / 2, scene->rooms[0].box.min.z() + 1.5f};
+  const CameraPose pose{c.x(), c.y(), c.z(), 0.7, -0.2};
   const Frame plain = r->render(pose, s);
   for (int n : {2, 3}) {
     s.antialias = n;
@@ -369,8 +369,8 @@ TEST(EmbreeRenderer, ThreadsAndBatchesGiveIdenticalImages) {
   std::vector<CameraPose> poses;
   for (int k = 0; k < 3; ++k) {
     const auto& room = scene->rooms[size_t(k)];
-    poses.push_back({(room.box.min.x + room.box.max.x) / 2.0, (room.box.min.y + room.box.max.y) / 2.0,
-                     room.box.min.z + 1.5, 1.0 + 2.0 * k, 0.2 * (k - 1)});
+    poses.push_back({(room.box.min.x() + room.box.max.x()) / 2.0, (room.box.min.y() + room.box.max.y()) / 2.0,
+                     room.box.min.z() + 1.5, 1.0 + 2.0 * k, 0.2 * (k - 1)});
   }
   const std::vector<Frame> batch = two->renderMany(poses, s);
   ASSERT_EQ(batch.size(), poses.size());
@@ -396,14 +396,14 @@ TEST(EmbreeRendererPackets, Intersect16EqualsClosestHitWithBarycentrics) {
   scene::RayPacket16 p;
   scene::PacketHit16 h;
   const auto& room = scene->rooms[0];
-  const Vec3f o{(room.box.min.x + room.box.max.x) / 2, (room.box.min.y + room.box.max.y) / 2, room.box.min.z + 1.5f};
+  const Vec3f o{(room.box.min.x() + room.box.max.x()) / 2, (room.box.min.y() + room.box.max.y()) / 2, room.box.min.z() + 1.5f};
   int hits = 0;
   for (int rep = 0; rep < 8; ++rep) {
     for (int k = 0; k < 16; ++k) {
       const double a = 0.4 * rep + 0.1 * k, e = 0.05 * k - 0.4;
-      p.orgX[k] = o.x;
-      p.orgY[k] = o.y;
-      p.orgZ[k] = o.z;
+      p.orgX[k] = o.x();
+      p.orgY[k] = o.y();
+      p.orgZ[k] = o.z();
       // Unnormalised directions (length 2): t is half the distance.
       p.dirX[k] = float(2 * std::sin(a) * std::cos(e));
       p.dirY[k] = float(2 * std::cos(a) * std::cos(e));
@@ -431,9 +431,9 @@ TEST(EmbreeRendererPackets, Intersect16EqualsClosestHitWithBarycentrics) {
       const Vec3f& p1 = scene->positions[scene->indices[3 * t + 1]];
       const Vec3f& p2 = scene->positions[scene->indices[3 * t + 2]];
       const float b0 = 1 - one.u - one.v;
-      EXPECT_NEAR(b0 * p0.x + one.u * p1.x + one.v * p2.x, one.point.x, 1e-3);
-      EXPECT_NEAR(b0 * p0.y + one.u * p1.y + one.v * p2.y, one.point.y, 1e-3);
-      EXPECT_NEAR(b0 * p0.z + one.u * p1.z + one.v * p2.z, one.point.z, 1e-3);
+      EXPECT_NEAR(b0 * p0.x() + one.u * p1.x() + one.v * p2.x(), one.point.x(), 1e-3);
+      EXPECT_NEAR(b0 * p0.y() + one.u * p1.y() + one.v * p2.y(), one.point.y(), 1e-3);
+      EXPECT_NEAR(b0 * p0.z() + one.u * p1.z() + one.v * p2.z(), one.point.z(), 1e-3);
     }
   }
   EXPECT_GT(hits, 100);

@@ -35,7 +35,7 @@ using scene::Vec3f;
 constexpr double kRoom[3] = {4.0, 3.0, 2.5};
 struct Face {
   const char* name;
-  Vec3f diffuse;
+  Vec3f diffuse = Vec3f::Zero();
   SemanticIds ids;
 };
 // Order: -x, +x, -y, +y walls, floor (-z), ceiling (+z).
@@ -229,9 +229,9 @@ TEST_P(GlRendererTest, LitAndUnlitColoursFollowTheContract) {
     // The centre pixel: the north wall, seen head-on (|n . v| = 1).
     const uint8_t* c = f.rgb.at(s.width / 2, s.height / 2);
     const Vec3f a = kFaces[3].diffuse;
-    EXPECT_NEAR(c[0], expectedByte(a.x, shading, 1.0), 1);
-    EXPECT_NEAR(c[1], expectedByte(a.y, shading, 1.0), 1);
-    EXPECT_NEAR(c[2], expectedByte(a.z, shading, 1.0), 1);
+    EXPECT_NEAR(c[0], expectedByte(a.x(), shading, 1.0), 1);
+    EXPECT_NEAR(c[1], expectedByte(a.y(), shading, 1.0), 1);
+    EXPECT_NEAR(c[2], expectedByte(a.z(), shading, 1.0), 1);
     // Every pixel away from the edges: albedo of the face hit, with |n . v| = |d_axis| / |d|.
     int worst = 0;
     for (int y = 0; y < s.height; ++y) {
@@ -241,9 +241,9 @@ TEST_P(GlRendererTest, LitAndUnlitColoursFollowTheContract) {
         const double cosine = std::abs(h.dir[size_t(h.face / 2)]) / norm(h.dir);
         const Vec3f d = kFaces[h.face].diffuse;
         const uint8_t* p = f.rgb.at(x, y);
-        worst = std::max({worst, std::abs(p[0] - expectedByte(d.x, shading, cosine)),
-                          std::abs(p[1] - expectedByte(d.y, shading, cosine)),
-                          std::abs(p[2] - expectedByte(d.z, shading, cosine))});
+        worst = std::max({worst, std::abs(p[0] - expectedByte(d.x(), shading, cosine)),
+                          std::abs(p[1] - expectedByte(d.y(), shading, cosine)),
+                          std::abs(p[2] - expectedByte(d.z(), shading, cosine))});
       }
     }
     EXPECT_LE(worst, 1) << (shading == Shading::Lit ? "Lit" : "Unlit");
@@ -424,9 +424,9 @@ const HouseView& houseView() {
     o.seed = 1;
     h.scene = scene::generateHouse(o);
     const scene::Room& room = h.scene->rooms.at(0);
-    h.pose.x = 0.5 * (double(room.box.min.x) + double(room.box.max.x));
-    h.pose.y = 0.5 * (double(room.box.min.y) + double(room.box.max.y));
-    h.pose.z = double(room.box.min.z) + 1.5;
+    h.pose.x = 0.5 * (double(room.box.min.x()) + double(room.box.max.x()));
+    h.pose.y = 0.5 * (double(room.box.min.y()) + double(room.box.max.y()));
+    h.pose.z = double(room.box.min.z()) + 1.5;
     h.pose.heading = 0.7;
     h.pose.elevation = -0.15;
     return h;

@@ -470,8 +470,8 @@ TEST(SkyboxTest, MatterSimOnTheSkyboxOfAHouseMatchesEmbree) {
   auto house = scene::generateHouse(ho);
   embree->setScene(house);
   const auto& room = house->rooms.at(0);
-  const double x = 0.5 * (room.box.min.x + room.box.max.x), y = 0.5 * (room.box.min.y + room.box.max.y);
-  const double z = room.box.min.z + 1.5;
+  const double x = 0.5 * (room.box.min.x() + room.box.max.x()), y = 0.5 * (room.box.min.y() + room.box.max.y());
+  const double z = room.box.min.z() + 1.5;
   RenderSettings s;
   s.width = 160;
   s.height = 120;

@@ -118,8 +118,8 @@ std::vector<Vec2f> footCorners(const SceneObject& o) {
   std::vector<Vec2f> c;
   for (float a : {-1.0f, 1.0f}) {
     for (float b : {-1.0f, 1.0f}) {
-      c.push_back({o.center.x + a * o.halfSize.x * o.axis0.x + b * o.halfSize.y * o.axis1.x,
-                   o.center.y + a * o.halfSize.x * o.axis0.y + b * o.halfSize.y * o.axis1.y});
+      c.push_back({o.center.x() + a * o.halfSize.x() * o.axis0.x() + b * o.halfSize.y() * o.axis1.x(),
+                   o.center.y() + a * o.halfSize.x() * o.axis0.y() + b * o.halfSize.y() * o.axis1.y()});
     }
   }
   return c;
@@ -128,10 +128,10 @@ std::vector<Vec2f> footCorners(const SceneObject& o) {
 Rect footRect(const SceneObject& o) {
   Rect r{1e9f, 1e9f, -1e9f, -1e9f};
   for (const auto& p : footCorners(o)) {
-    r.x0 = std::min(r.x0, p.x);
-    r.y0 = std::min(r.y0, p.y);
-    r.x1 = std::max(r.x1, p.x);
-    r.y1 = std::max(r.y1, p.y);
+    r.x0 = std::min(r.x0, p.x());
+    r.y0 = std::min(r.y0, p.y());
+    r.x1 = std::max(r.x1, p.x());
+    r.y1 = std::max(r.y1, p.y());
   }
   return r;
 }
@@ -148,7 +148,7 @@ bool keepClearConnected(const RoomSpace& r, const std::vector<SceneObject>& obje
   const int ny = int(std::ceil((r.interior.y1 - r.interior.y0) / cell));
   std::vector<Rect> obstacles;
   for (const auto& o : objects) {
-    if (o.room == r.room && o.center.z - o.halfSize.z < r.floorZ + 0.3f) obstacles.push_back(footRect(o));
+    if (o.room == r.room && o.center.z() - o.halfSize.z() < r.floorZ + 0.3f) obstacles.push_back(footRect(o));
   }
   auto free = [&](int i, int j) {
     const float px = r.interior.x0 + (float(i) + 0.5f) * cell, py = r.interior.y0 + (float(j) + 0.5f) * cell;
@@ -261,14 +261,14 @@ TEST(TexturesTest, HouseStyleHasEveryMaterial) {
   for (const auto& t : s.textures) names.insert(t->name);
   EXPECT_EQ(names.size(), s.textures.size()) << "texture names are unique";
   for (const auto& m : s.materials) {
-    for (float c : {m.diffuse.x, m.diffuse.y, m.diffuse.z}) {
+    for (float c : {m.diffuse.x(), m.diffuse.y(), m.diffuse.z()}) {
       EXPECT_GE(c, 0.0f);
       EXPECT_LE(c, 1.0f);
     }
     if (m.texture >= 0) {
       const Vec3f mean = meanColor(*s.textures[size_t(m.texture)]);
-      EXPECT_NEAR(m.diffuse.x, mean.x, 1e-6f) << m.name;
-      EXPECT_NEAR(m.diffuse.z, mean.z, 1e-6f) << m.name;
+      EXPECT_NEAR(m.diffuse.x(), mean.x(), 1e-6f) << m.name;
+      EXPECT_NEAR(m.diffuse.z(), mean.z(), 1e-6f) << m.name;
     }
   }
   // Houses differ.
@@ -300,13 +300,13 @@ TEST(FurnitureTest, EveryRoomCodeGivesConsistentObjects) {
       ASSERT_LT(o.category, kMpcat40Count);
       EXPECT_EQ(o.categoryName, mpcat40()[size_t(o.category)].name);
       for (const auto& p : footCorners(o)) {
-        EXPECT_GE(p.x, r.interior.x0 - 1e-3f);
-        EXPECT_LE(p.x, r.interior.x1 + 1e-3f);
-        EXPECT_GE(p.y, r.interior.y0 - 1e-3f);
-        EXPECT_LE(p.y, r.interior.y1 + 1e-3f);
+        EXPECT_GE(p.x(), r.interior.x0 - 1e-3f);
+        EXPECT_LE(p.x(), r.interior.x1 + 1e-3f);
+        EXPECT_GE(p.y(), r.interior.y0 - 1e-3f);
+        EXPECT_LE(p.y(), r.interior.y1 + 1e-3f);
       }
-      EXPECT_GE(o.center.z - o.halfSize.z, r.floorZ - 1e-3f);
-      EXPECT_LE(o.center.z + o.halfSize.z, r.ceilingZ + 1e-3f);
+      EXPECT_GE(o.center.z() - o.halfSize.z(), r.floorZ - 1e-3f);
+      EXPECT_LE(o.center.z() + o.halfSize.z(), r.ceilingZ + 1e-3f);
       for (const auto& k : r.keepClear) EXPECT_FALSE(rectsOverlap(footRect(o), k, 1e-4f)) << "in a keepClear area";
     }
     // Triangle semantics agree with the objects, and every vertex lies in its object's box.
@@ -320,11 +320,11 @@ TEST(FurnitureTest, EveryRoomCodeGivesConsistentObjects) {
       ++tris[size_t(ids.instance)];
       for (int v = 0; v < 3; ++v) {
         const Vec3f& p = s.positions[s.indices[3 * t + size_t(v)]];
-        const Vec3f d{p.x - o.center.x, p.y - o.center.y, p.z - o.center.z};
-        const float a = d.x * o.axis0.x + d.y * o.axis0.y, b = d.x * o.axis1.x + d.y * o.axis1.y;
-        ASSERT_LE(std::abs(a), o.halfSize.x + 1e-3f) << o.categoryName;
-        ASSERT_LE(std::abs(b), o.halfSize.y + 1e-3f) << o.categoryName;
-        ASSERT_LE(std::abs(d.z), o.halfSize.z + 1e-3f) << o.categoryName;
+        const Vec3f d{p.x() - o.center.x(), p.y() - o.center.y(), p.z() - o.center.z()};
+        const float a = d.x() * o.axis0.x() + d.y() * o.axis0.y(), b = d.x() * o.axis1.x() + d.y() * o.axis1.y();
+        ASSERT_LE(std::abs(a), o.halfSize.x() + 1e-3f) << o.categoryName;
+        ASSERT_LE(std::abs(b), o.halfSize.y() + 1e-3f) << o.categoryName;
+        ASSERT_LE(std::abs(d.z()), o.halfSize.z() + 1e-3f) << o.categoryName;
       }
     }
     for (size_t k = 0; k < tris.size(); ++k) EXPECT_GT(tris[k], 0u) << "object " << k << " has no triangles";
@@ -348,7 +348,7 @@ TEST(FurnitureTest, FloorFurnitureDoesNotOverlap) {
       for (size_t j = i + 1; j < objs.size(); ++j) {
         const SceneObject &a = objs[i], &b = objs[j];
         if (a.room != b.room || a.categoryName == "curtain" || b.categoryName == "curtain") continue;
-        if (a.center.z - a.halfSize.z > 0.05f || b.center.z - b.halfSize.z > 0.05f) continue;  // not on the floor
+        if (a.center.z() - a.halfSize.z() > 0.05f || b.center.z() - b.halfSize.z() > 0.05f) continue;  // not on the floor
         if (tucks(a.categoryName, b.categoryName) || tucks(b.categoryName, a.categoryName)) continue;
         EXPECT_FALSE(rectsOverlap(footRect(a), footRect(b), 0.01f))
             << a.categoryName << " " << i << " and " << b.categoryName << " " << j << " overlap (seed " << seed << ")";
@@ -564,10 +564,10 @@ std::map<std::array<long, 9>, std::pair<SemanticIds, Vec2f>> triangleTable(const
     Vec2f uv{0, 0};
     for (size_t c = 0; c < 3; ++c) {
       const uint32_t v = s.indices[3 * t + c];
-      key[3 * c] = std::lround(s.positions[v].x * 1e4f);  // the OBJ keeps 0.1 mm
-      key[3 * c + 1] = std::lround(s.positions[v].y * 1e4f);
-      key[3 * c + 2] = std::lround(s.positions[v].z * 1e4f);
-      if (!s.uvs.empty()) uv = {uv.x + s.uvs[v].x / 3.0f, uv.y + s.uvs[v].y / 3.0f};
+      key[3 * c] = std::lround(s.positions[v].x() * 1e4f);  // the OBJ keeps 0.1 mm
+      key[3 * c + 1] = std::lround(s.positions[v].y() * 1e4f);
+      key[3 * c + 2] = std::lround(s.positions[v].z() * 1e4f);
+      if (!s.uvs.empty()) uv = {uv.x() + s.uvs[v].x() / 3.0f, uv.y() + s.uvs[v].y() / 3.0f};
     }
     // Corners in a canonical rotation (the winding stays part of the key).
     std::array<long, 9> best = key;
@@ -591,7 +591,7 @@ void checkRoundTrip(const Scene& original, const std::string& path) {
     auto it = want.find(key);
     if (it == want.end()) continue;
     same += it->second.first == value.first;
-    sameUv += std::abs(it->second.second.x - value.second.x) < 2e-3f && std::abs(it->second.second.y - value.second.y) < 2e-3f;
+    sameUv += std::abs(it->second.second.x() - value.second.x()) < 2e-3f && std::abs(it->second.second.y() - value.second.y()) < 2e-3f;
   }
   EXPECT_GE(double(same), 0.99 * double(want.size())) << path << ": semantic ids lost";
   EXPECT_GE(double(sameUv), 0.99 * double(want.size())) << path << ": UVs changed (flipped?)";

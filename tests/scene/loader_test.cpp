@@ -237,7 +237,7 @@ MeshSpec triangle(const std::string& name, float x0, unsigned material) {
 int vertexAt(const js::Scene& s, float x, float y, float z) {
   for (size_t i = 0; i < s.positions.size(); ++i) {
     const auto& q = s.positions[i];
-    if (std::fabs(q.x - x) < 1e-5f && std::fabs(q.y - y) < 1e-5f && std::fabs(q.z - z) < 1e-5f) return int(i);
+    if (std::fabs(q.x() - x) < 1e-5f && std::fabs(q.y() - y) < 1e-5f && std::fabs(q.z() - z) < 1e-5f) return int(i);
   }
   return -1;
 }
@@ -262,16 +262,16 @@ TEST(SceneLoadTest, ObjWithSharedTextureFile) {
   EXPECT_EQ(scene->name, "house");
   EXPECT_EQ(scene->source, dir + "/house.obj");
   EXPECT_EQ(scene->triangleCount(), 3u);  // the quad is triangulated
-  EXPECT_NEAR(scene->bounds.min.x, 0, 1e-6);
-  EXPECT_NEAR(scene->bounds.max.x, 4, 1e-6);
-  EXPECT_NEAR(scene->bounds.max.y, 1, 1e-6);
-  EXPECT_NEAR(scene->bounds.max.z, 2, 1e-6);
+  EXPECT_NEAR(scene->bounds.min.x(), 0, 1e-6);
+  EXPECT_NEAR(scene->bounds.max.x(), 4, 1e-6);
+  EXPECT_NEAR(scene->bounds.max.y(), 1, 1e-6);
+  EXPECT_NEAR(scene->bounds.max.z(), 2, 1e-6);
   ASSERT_EQ(scene->uvs.size(), scene->positions.size());
   ASSERT_EQ(scene->normals.size(), scene->positions.size());
   const int v = vertexAt(*scene, 1, 1, 0.5f);
   ASSERT_GE(v, 0);
-  EXPECT_FLOAT_EQ(scene->uvs[size_t(v)].x, 1);
-  EXPECT_FLOAT_EQ(scene->uvs[size_t(v)].y, 1);
+  EXPECT_FLOAT_EQ(scene->uvs[size_t(v)].x(), 1);
+  EXPECT_FLOAT_EQ(scene->uvs[size_t(v)].y(), 1);
 
   // The texture file is decoded once and shared by both materials.
   ASSERT_EQ(scene->textures.size(), 1u);
@@ -283,15 +283,15 @@ TEST(SceneLoadTest, ObjWithSharedTextureFile) {
       ++withTexture;
     }
     if (m.name == "matB") {
-      EXPECT_NEAR(m.diffuse.x, 0.4f, 1e-5);
-      EXPECT_NEAR(m.diffuse.z, 0.6f, 1e-5);
+      EXPECT_NEAR(m.diffuse.x(), 0.4f, 1e-5);
+      EXPECT_NEAR(m.diffuse.z(), 0.6f, 1e-5);
     }
   }
   EXPECT_EQ(withTexture, 2);
   // Triangles keep their own material.
   for (size_t t = 0; t < scene->triangleCount(); ++t) {
     const auto& p = scene->positions[scene->indices[3 * t]];
-    EXPECT_EQ(scene->materials[size_t(scene->triangleMaterial[t])].name, p.x < 2 ? "matA" : "matB");
+    EXPECT_EQ(scene->materials[size_t(scene->triangleMaterial[t])].name, p.x() < 2 ? "matA" : "matB");
   }
 }
 
@@ -302,7 +302,7 @@ TEST(SceneLoadTest, ObjSemanticIdsFromGroupNames) {
   const auto scene = js::loadScene(dir + "/s.obj");
   ASSERT_EQ(scene->triangleCount(), 3u);
   for (size_t t = 0; t < 3; ++t) {
-    const bool wall = scene->positions[scene->indices[3 * t]].x < 2;
+    const bool wall = scene->positions[scene->indices[3 * t]].x() < 2;
     EXPECT_EQ(scene->triangleSemantics[t], wall ? (js::SemanticIds{1, 4, 0}) : (js::SemanticIds{11, -1, 2}));
   }
 }
@@ -322,12 +322,12 @@ TEST(SceneLoadTest, PlyVertexColours) {
   const int white = vertexAt(*scene, 0, 1, 0.5f);
   ASSERT_GE(green, 0);
   ASSERT_GE(white, 0);
-  EXPECT_FLOAT_EQ(scene->colors[size_t(green)].x, 0);
-  EXPECT_FLOAT_EQ(scene->colors[size_t(green)].y, 1);
-  EXPECT_FLOAT_EQ(scene->colors[size_t(green)].z, 0);
-  EXPECT_FLOAT_EQ(scene->colors[size_t(white)].z, 1);
-  EXPECT_FLOAT_EQ(scene->uvs[size_t(green)].x, 1);
-  EXPECT_FLOAT_EQ(scene->uvs[size_t(green)].y, 0);
+  EXPECT_FLOAT_EQ(scene->colors[size_t(green)].x(), 0);
+  EXPECT_FLOAT_EQ(scene->colors[size_t(green)].y(), 1);
+  EXPECT_FLOAT_EQ(scene->colors[size_t(green)].z(), 0);
+  EXPECT_FLOAT_EQ(scene->colors[size_t(white)].z(), 1);
+  EXPECT_FLOAT_EQ(scene->uvs[size_t(green)].x(), 1);
+  EXPECT_FLOAT_EQ(scene->uvs[size_t(green)].y(), 0);
   // No semantic labels in a plain PLY: defaults.
   for (const auto& ids : scene->triangleSemantics) EXPECT_EQ(ids, js::SemanticIds{});
 }
@@ -344,11 +344,11 @@ TEST(SceneLoadTest, GlbEmbeddedTextureAndSemanticIdsRoundTrip) {
 
   const auto scene = js::loadScene(dir + "/scan.glb");
   ASSERT_EQ(scene->triangleCount(), 3u);
-  EXPECT_NEAR(scene->bounds.max.x, 11, 1e-5);
+  EXPECT_NEAR(scene->bounds.max.x(), 11, 1e-5);
   EXPECT_GE(vertexAt(*scene, 10, 1, 2), 0);  // node transform applied
   size_t chairs = 0, tables = 0;
   for (size_t t = 0; t < scene->triangleCount(); ++t) {
-    const bool isTable = scene->positions[scene->indices[3 * t]].x >= 10;
+    const bool isTable = scene->positions[scene->indices[3 * t]].x() >= 10;
     const js::SemanticIds& ids = scene->triangleSemantics[t];
     EXPECT_EQ(ids, isTable ? (js::SemanticIds{5, 1, 1}) : (js::SemanticIds{3, 0, 1})) << "triangle " << t;
     (isTable ? tables : chairs)++;
@@ -364,8 +364,8 @@ TEST(SceneLoadTest, GlbEmbeddedTextureAndSemanticIdsRoundTrip) {
   // glTF UVs survive the round trip (assimp flips v on export and import).
   const int v = vertexAt(*scene, 1, 1, 0.5f);
   ASSERT_GE(v, 0);
-  EXPECT_NEAR(scene->uvs[size_t(v)].x, 1, 1e-6);
-  EXPECT_NEAR(scene->uvs[size_t(v)].y, 1, 1e-6);
+  EXPECT_NEAR(scene->uvs[size_t(v)].x(), 1, 1e-6);
+  EXPECT_NEAR(scene->uvs[size_t(v)].y(), 1, 1e-6);
 }
 
 TEST(SceneLoadTest, SemanticIdsFromNodeNames) {
@@ -391,18 +391,18 @@ TEST(SceneLoadTest, YUpConversion) {
   for (size_t i = 0; i < asIs->positions.size(); ++i) {
     const auto& p = asIs->positions[i];
     const auto& q = turned->positions[i];
-    EXPECT_FLOAT_EQ(q.x, p.x);
-    EXPECT_FLOAT_EQ(q.y, -p.z);
-    EXPECT_FLOAT_EQ(q.z, p.y);
+    EXPECT_FLOAT_EQ(q.x(), p.x());
+    EXPECT_FLOAT_EQ(q.y(), -p.z());
+    EXPECT_FLOAT_EQ(q.z(), p.y());
     const auto& n = asIs->normals[i];
     const auto& m = turned->normals[i];
-    EXPECT_NEAR(m.x, n.x, 1e-6);
-    EXPECT_NEAR(m.y, -n.z, 1e-6);
-    EXPECT_NEAR(m.z, n.y, 1e-6);
+    EXPECT_NEAR(m.x(), n.x(), 1e-6);
+    EXPECT_NEAR(m.y(), -n.z(), 1e-6);
+    EXPECT_NEAR(m.z(), n.y(), 1e-6);
   }
   // The vertex (0, 1, 2) of a y-up file is 2 m "forward" (-z... here +z = backward) and 1 m up.
   EXPECT_GE(vertexAt(*turned, 0, -2, 1), 0);
-  EXPECT_NEAR(turned->bounds.max.z, 1, 1e-6);
+  EXPECT_NEAR(turned->bounds.max.z(), 1, 1e-6);
 }
 
 TEST(SceneLoadTest, MirroredNodeKeepsOutwardWinding) {
@@ -419,7 +419,7 @@ TEST(SceneLoadTest, MirroredNodeKeepsOutwardWinding) {
     const auto& a = scene->positions[scene->indices[3 * t]];
     const auto& b = scene->positions[scene->indices[3 * t + 1]];
     const auto& c = scene->positions[scene->indices[3 * t + 2]];
-    const float nz = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+    const float nz = (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
     EXPECT_GT(nz, 0) << "triangle " << t << " faces down after the mirror";
   }
 }
@@ -439,8 +439,8 @@ TEST(SceneLoadTest, MissingTextureWarnsOnceAndUsesFlatColour) {
   for (const auto& m : scene->materials) {
     if (m.name == "matA") {
       found = true;
-      EXPECT_NEAR(m.diffuse.x, 0.9f, 1e-5);
-      EXPECT_NEAR(m.diffuse.y, 0.1f, 1e-5);
+      EXPECT_NEAR(m.diffuse.x(), 0.9f, 1e-5);
+      EXPECT_NEAR(m.diffuse.y(), 0.1f, 1e-5);
     }
   }
   EXPECT_TRUE(found);
@@ -653,8 +653,8 @@ TEST(PlyLabelsTest, LoadSceneMapsCategoriesThroughTheHouseFile) {
   ASSERT_FALSE(scene->colors.empty());
   const int v4 = vertexAt(*scene, 2, 0, 1);
   ASSERT_GE(v4, 0);
-  EXPECT_NEAR(scene->colors[size_t(v4)].z, 54.0f / 255.0f, 1e-6);
-  EXPECT_NEAR(scene->uvs[size_t(v4)].x, 1.0f, 1e-6);
+  EXPECT_NEAR(scene->colors[size_t(v4)].z(), 54.0f / 255.0f, 1e-6);
+  EXPECT_NEAR(scene->uvs[size_t(v4)].x(), 1.0f, 1e-6);
 }
 
 TEST(PlyLabelsTest, WithoutHouseFileCategoriesStayRaw) {
@@ -687,15 +687,15 @@ TEST(HouseFileTest, ParsesLevelsRegionsCategoriesObjects) {
   EXPECT_EQ(house.rooms[1].type, "kitchen");
   EXPECT_EQ(house.rooms[0].type, "bedroom");
   EXPECT_EQ(house.rooms[1].level, 0);
-  EXPECT_FLOAT_EQ(house.rooms[1].box.min.x, 4);
-  EXPECT_FLOAT_EQ(house.rooms[1].box.max.z, 2.6f);
+  EXPECT_FLOAT_EQ(house.rooms[1].box.min.x(), 4);
+  EXPECT_FLOAT_EQ(house.rooms[1].box.max.z(), 2.6f);
   EXPECT_TRUE(house.rooms[1].polygon.empty());  // its surface has no vertices
   // Region 0's floor outline, given clockwise, comes back counter-clockwise.
   ASSERT_EQ(house.rooms[0].polygon.size(), 4u);
   const std::vector<std::pair<float, float>> ccw{{4, 0}, {4, 4}, {0, 4}, {0, 0}};
   for (size_t i = 0; i < 4; ++i) {
-    EXPECT_FLOAT_EQ(house.rooms[0].polygon[i].x, ccw[i].first) << i;
-    EXPECT_FLOAT_EQ(house.rooms[0].polygon[i].y, ccw[i].second) << i;
+    EXPECT_FLOAT_EQ(house.rooms[0].polygon[i].x(), ccw[i].first) << i;
+    EXPECT_FLOAT_EQ(house.rooms[0].polygon[i].y(), ccw[i].second) << i;
   }
   ASSERT_EQ(house.categories.size(), 4u);
   EXPECT_EQ(house.categories[1].mappingName, "kitchen cabinet");
@@ -711,11 +711,11 @@ TEST(HouseFileTest, ParsesLevelsRegionsCategoriesObjects) {
   EXPECT_EQ(o.room, 1);
   EXPECT_EQ(o.category, 7);
   EXPECT_EQ(o.categoryName, "cabinet");
-  EXPECT_FLOAT_EQ(o.center.x, 8);
-  EXPECT_FLOAT_EQ(o.axis0.y, 1);
-  EXPECT_FLOAT_EQ(o.axis1.x, -1);
-  EXPECT_FLOAT_EQ(o.halfSize.x, 0.5f);
-  EXPECT_FLOAT_EQ(o.halfSize.z, 1);
+  EXPECT_FLOAT_EQ(o.center.x(), 8);
+  EXPECT_FLOAT_EQ(o.axis0.y(), 1);
+  EXPECT_FLOAT_EQ(o.axis1.x(), -1);
+  EXPECT_FLOAT_EQ(o.halfSize.x(), 0.5f);
+  EXPECT_FLOAT_EQ(o.halfSize.z(), 1);
   EXPECT_EQ(house.objects[2].room, -1);
   EXPECT_EQ(house.objects[2].category, 0);
   EXPECT_EQ(house.objects[2].categoryName, "void");

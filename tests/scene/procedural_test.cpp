@@ -78,8 +78,8 @@ Bounds triBounds(const Scene& s, size_t t) {
   return b;
 }
 bool overlaps(const Bounds& a, const Bounds& b) {
-  return a.min.x < b.max.x && a.max.x > b.min.x && a.min.y < b.max.y && a.max.y > b.min.y && a.min.z < b.max.z &&
-         a.max.z > b.min.z;
+  return a.min.x() < b.max.x() && a.max.x() > b.min.x() && a.min.y() < b.max.y() && a.max.y() > b.min.y() && a.min.z() < b.max.z() &&
+         a.max.z() > b.min.z();
 }
 /// A box given along / across a wall line.
 Bounds wallBox(bool alongX, float u0, float u1, float c0, float c1, float z0, float z1) {
@@ -92,10 +92,10 @@ Bounds wallBox(bool alongX, float u0, float u1, float c0, float c1, float z0, fl
 bool inPolygon(const std::vector<Vec2f>& poly, float x, float y, float tol) {
   float x0 = 1e30f, y0 = 1e30f, x1 = -1e30f, y1 = -1e30f;  // the polygons are rectangles
   for (const auto& p : poly) {
-    x0 = std::min(x0, p.x);
-    y0 = std::min(y0, p.y);
-    x1 = std::max(x1, p.x);
-    y1 = std::max(y1, p.y);
+    x0 = std::min(x0, p.x());
+    y0 = std::min(y0, p.y());
+    x1 = std::max(x1, p.x());
+    y1 = std::max(y1, p.y());
   }
   return x >= x0 - tol && x <= x1 + tol && y >= y0 - tol && y <= y1 + tol;
 }
@@ -126,14 +126,14 @@ FreeGrid freeGrid(const Scene& s, const HousePlan& p, int level, float radius) {
     const Vec3f& a = s.positions[s.indices[3 * t]];
     const Vec3f& b = s.positions[s.indices[3 * t + 1]];
     const Vec3f& c = s.positions[s.indices[3 * t + 2]];
-    if (std::max({a.z, b.z, c.z}) < z0 || std::min({a.z, b.z, c.z}) > z1) continue;
+    if (std::max({a.z(), b.z(), c.z()}) < z0 || std::min({a.z(), b.z(), c.z()}) > z1) continue;
     // Edges sampled every 2 cm, the inside by barycentric sampling (projected to the floor).
-    const float len = std::max({std::hypot(b.x - a.x, b.y - a.y), std::hypot(c.x - b.x, c.y - b.y), std::hypot(a.x - c.x, a.y - c.y)});
+    const float len = std::max({std::hypot(b.x() - a.x(), b.y() - a.y()), std::hypot(c.x() - b.x(), c.y() - b.y()), std::hypot(a.x() - c.x(), a.y() - c.y())});
     const int n = std::max(1, int(len / 0.02f));
     for (int i = 0; i <= n; ++i) {
       for (int j = 0; i + j <= n; ++j) {
         const float u = float(i) / float(n), v = float(j) / float(n), w = 1 - u - v;
-        mark(u * a.x + v * b.x + w * c.x, u * a.y + v * b.y + w * c.y);
+        mark(u * a.x() + v * b.x() + w * c.x(), u * a.y() + v * b.y() + w * c.y());
       }
     }
   }
@@ -351,7 +351,7 @@ TEST(ProceduralHouse, GeneratedHousesHoldTogether) {
       for (size_t k = 0; k < 4; ++k) {
         const Vec2f& a = s.rooms[r].polygon[k];
         const Vec2f& b = s.rooms[r].polygon[(k + 1) % 4];
-        area2 += a.x * b.y - b.x * a.y;
+        area2 += a.x() * b.y() - b.x() * a.y();
       }
       EXPECT_GT(area2, 0.0f) << "room " << r << " polygon is counter-clockwise";
     }
@@ -418,10 +418,10 @@ TEST(ProceduralHouse, GeneratedHousesHoldTogether) {
       ASSERT_GE(ob.room, 0);
       ASSERT_LT(ob.room, int(s.rooms.size()));
       const Room& r = s.rooms[size_t(ob.room)];
-      EXPECT_TRUE(inPolygon(r.polygon, ob.center.x, ob.center.y, 0.1f))
+      EXPECT_TRUE(inPolygon(r.polygon, ob.center.x(), ob.center.y(), 0.1f))
           << ob.categoryName << " " << ob.index << " outside room " << r.index << " (" << r.type << ")";
-      EXPECT_GE(ob.center.z, r.box.min.z - 0.05f) << ob.categoryName << " " << ob.index;
-      EXPECT_LE(ob.center.z, std::max(r.box.max.z, s.levels[size_t(r.level)].ceilingZ) + 0.05f) << ob.categoryName;
+      EXPECT_GE(ob.center.z(), r.box.min.z() - 0.05f) << ob.categoryName << " " << ob.index;
+      EXPECT_LE(ob.center.z(), std::max(r.box.max.z(), s.levels[size_t(r.level)].ceilingZ) + 0.05f) << ob.categoryName;
     }
   }
   std::vector<size_t> sorted = triangles;

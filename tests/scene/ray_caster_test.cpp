@@ -67,9 +67,9 @@ TEST(RayCaster, ClosestHitDistanceNormalAndSemantics) {
   RayHit h = rc.closestHit({1, 1, 1}, {1, 0, 0});
   ASSERT_TRUE(h.hit);
   EXPECT_NEAR(h.distance, 3.0f, 1e-5f);
-  EXPECT_NEAR(h.point.x, 4.0f, 1e-5f);
-  EXPECT_NEAR(h.normal.x, -1.0f, 1e-6f);
-  EXPECT_NEAR(h.normal.y, 0.0f, 1e-6f);
+  EXPECT_NEAR(h.point.x(), 4.0f, 1e-5f);
+  EXPECT_NEAR(h.normal.x(), -1.0f, 1e-6f);
+  EXPECT_NEAR(h.normal.y(), 0.0f, 1e-6f);
   EXPECT_EQ(h.semantics, (SemanticIds{kWall, 2, 0}));
   EXPECT_TRUE(h.frontFace);  // the box's outward face
   EXPECT_GE(h.triangle, 0);
@@ -77,31 +77,31 @@ TEST(RayCaster, ClosestHitDistanceNormalAndSemantics) {
   h = rc.closestHit({1, 1, 1}, {0, 0, -5});
   ASSERT_TRUE(h.hit);
   EXPECT_NEAR(h.distance, 1.0f, 1e-6f);
-  EXPECT_NEAR(h.normal.z, 1.0f, 1e-6f);
+  EXPECT_NEAR(h.normal.z(), 1.0f, 1e-6f);
   EXPECT_EQ(h.semantics.category, kFloor);
   EXPECT_TRUE(h.frontFace);
   // Up to the ceiling.
   h = rc.closestHit({1, 1, 1}, {0, 0, 1});
   ASSERT_TRUE(h.hit);
   EXPECT_NEAR(h.distance, 1.5f, 1e-6f);
-  EXPECT_NEAR(h.normal.z, -1.0f, 1e-6f);
+  EXPECT_NEAR(h.normal.z(), -1.0f, 1e-6f);
   EXPECT_EQ(h.semantics.category, kCeiling);
   // Diagonal: distance in metres.
   h = rc.closestHit({1, 1, 1}, {1, 1, 0});
   ASSERT_TRUE(h.hit);
   EXPECT_NEAR(h.distance, 2.0f * std::sqrt(2.0f), 1e-5f);  // hits y = 3 at x = 3
-  EXPECT_NEAR(h.point.y, 3.0f, 1e-5f);
+  EXPECT_NEAR(h.point.y(), 3.0f, 1e-5f);
   // From outside, the normal faces the origin.
   h = rc.closestHit({-1, 1, 1}, {1, 0, 0});
   ASSERT_TRUE(h.hit);
   EXPECT_NEAR(h.distance, 0.9f, 1e-5f);
-  EXPECT_NEAR(h.normal.x, -1.0f, 1e-6f);
+  EXPECT_NEAR(h.normal.x(), -1.0f, 1e-6f);
   EXPECT_EQ(h.semantics.instance, 1);
   // The floor seen from below: two-sided, normal towards the origin, back face.
   h = rc.closestHit({1, 1, -1}, {0, 0, 1});
   ASSERT_TRUE(h.hit);
   EXPECT_NEAR(h.distance, 1.0f, 1e-6f);
-  EXPECT_NEAR(h.normal.z, -1.0f, 1e-6f);
+  EXPECT_NEAR(h.normal.z(), -1.0f, 1e-6f);
   EXPECT_FALSE(h.frontFace);
   // tnear / tfar limits.
   EXPECT_FALSE(rc.closestHit({1, 1, 1}, {0, 0, -1}, 0.0f, 0.5f).hit);
@@ -235,9 +235,9 @@ TEST(RayCaster, BatchIntersectEqualsClosestHit) {
     ++hitCount;
     EXPECT_EQ(hits[i].triangle, one.triangle) << i;
     EXPECT_NEAR(hits[i].distance, one.distance, 1e-4f) << i;
-    EXPECT_NEAR(hits[i].normal.x, one.normal.x, 1e-6f);
-    EXPECT_NEAR(hits[i].normal.y, one.normal.y, 1e-6f);
-    EXPECT_NEAR(hits[i].normal.z, one.normal.z, 1e-6f);
+    EXPECT_NEAR(hits[i].normal.x(), one.normal.x(), 1e-6f);
+    EXPECT_NEAR(hits[i].normal.y(), one.normal.y(), 1e-6f);
+    EXPECT_NEAR(hits[i].normal.z(), one.normal.z(), 1e-6f);
     EXPECT_EQ(hits[i].semantics, one.semantics);
   }
   EXPECT_EQ(hitCount, int(n) - 2);  // a closed room: every real ray hits

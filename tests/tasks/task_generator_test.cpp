@@ -87,10 +87,10 @@ void checkMentions(const GeneratedTask& gt, const NavGraph& g, const Scene& s, d
       for (int v : path) {
         const Vec3& p = g.viewpoint(v).position;
         if (m.kind == Mention::Room) {
-          ok = ok || roomAt(s, p.x, p.y, g.viewpoint(v).floorHeight()) == m.index;
+          ok = ok || roomAt(s, p.x(), p.y(), g.viewpoint(v).floorHeight()) == m.index;
         } else {
           const auto& c = s.objects[size_t(m.index)].center;
-          ok = ok || std::hypot(c.x - p.x, c.y - p.y) <= radius;
+          ok = ok || std::hypot(c.x() - p.x(), c.y() - p.y()) <= radius;
         }
       }
       EXPECT_TRUE(ok) << gt.task.instructions[k] << " names " << (m.kind == Mention::Room ? "room " : "object ")

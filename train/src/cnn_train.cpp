@@ -55,8 +55,8 @@ int roomClass(char code) {
 int cameraRoom(const scene::Scene& sc, double x, double y, double z) {
   for (const auto& r : sc.rooms) {
     if (r.box.empty()) continue;
-    if (x >= r.box.min.x && x <= r.box.max.x && y >= r.box.min.y && y <= r.box.max.y && z >= r.box.min.z - 0.1 &&
-        z <= r.box.max.z + 0.1)
+    if (x >= r.box.min.x() && x <= r.box.max.x() && y >= r.box.min.y() && y <= r.box.max.y() && z >= r.box.min.z() - 0.1 &&
+        z <= r.box.max.z() + 0.1)
       return r.index;
   }
   return -1;
@@ -96,14 +96,14 @@ Views renderViews(const std::string& dataset, const std::vector<std::string>& sc
     if (o.maxViewpointsPerScan > 0) n = std::min(n, int(o.maxViewpointsPerScan));
     for (int i = 0; i < n; ++i) {
       const auto& vp = g.viewpoint(i);
-      const auto all = renderer::discretizedViewPoses(vp.position.x, vp.position.y, vp.position.z);
+      const auto all = renderer::discretizedViewPoses(vp.position.x(), vp.position.y(), vp.position.z());
       std::vector<int> idx(36);
       for (int k = 0; k < 36; ++k) idx[size_t(k)] = k;
       std::shuffle(idx.begin(), idx.end(), rng);
       std::vector<renderer::CameraPose> poses;
       for (int k = 0; k < std::min(36, o.viewsPerViewpoint); ++k) poses.push_back(all[size_t(idx[size_t(k)])]);
       const auto frames = rend->renderMany(poses, rs);
-      const int camRoom = cameraRoom(*sc, vp.position.x, vp.position.y, vp.position.z);
+      const int camRoom = cameraRoom(*sc, vp.position.x(), vp.position.y(), vp.position.z());
       for (const auto& f : frames) {
         v.pixels.insert(v.pixels.end(), f.rgb.data.begin(), f.rgb.data.end());
         std::vector<size_t> catCount(scene::kMpcat40Count, 0);

@@ -14,7 +14,7 @@ std::vector<renderer::SnapshotCandidate> snapshotCandidates(const std::vector<na
   std::vector<renderer::SnapshotCandidate> out;
   for (size_t k = 1; k < navigable.size(); ++k) {
     const navgraph::Viewpoint& v = *navigable[k].viewpoint;
-    out.push_back({int(k), v.position.x, v.position.y, v.floorHeight(), v.id});
+    out.push_back({int(k), v.position.x(), v.position.y(), v.floorHeight(), v.id});
   }
   return out;
 }
@@ -38,10 +38,10 @@ QuestionSnapshots writeQuestionSnapshots(const std::string& dataset, const std::
       const auto& cl = world.candidates->get(scan, g.index(a.viewpoint), nearestHeadingIndex(a.heading));
       for (size_t k = 0; k < cl.size(); ++k) {
         const auto* c = cl[k].viewpoint;
-        cands.push_back({int(k) + 1, c->position.x, c->position.y, c->floorHeight(), c->id});
+        cands.push_back({int(k) + 1, c->position.x(), c->position.y(), c->floorHeight(), c->id});
         if (c->id == a.answer) a.answerLabel = int(k) + 1;
       }
-      const renderer::CameraPose pose{v.position.x, v.position.y, v.position.z, a.heading, 0.0};
+      const renderer::CameraPose pose{v.position.x(), v.position.y(), v.position.z(), a.heading, 0.0};
       a.snapshot = policy + "/" + rec.instrId + "_q" + std::to_string(q) + ".png";
       renderer::writeImage(joinPath(dir, a.snapshot), renderer::makeSnapshot(*r, mesh, pose, s, cands));
       ++out.written;

@@ -11,26 +11,27 @@
 #include <unordered_map>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "justask/core/span.h"
 
 namespace justask::navgraph {
 
-/// A point or direction in the world frame (metres, z-up).
-struct Vec3 {
-  double x = 0, y = 0, z = 0;
-};
+/// A point or direction in the world frame (metres, z-up). Default-constructed: uninitialised
+/// (Eigen), so write Vec3::Zero() where a zero is meant.
+using Vec3 = Eigen::Vector3d;
 
 /// One panorama of a scan.
 struct Viewpoint {
   std::string id;                 ///< `image_id`
   int index = 0;                  ///< position in the connectivity file
   std::array<double, 16> pose{};  ///< row-major 4x4 camera-to-world transform
-  Vec3 position;                  ///< camera centre (pose[3], pose[7], pose[11]), metres
+  Vec3 position = Vec3::Zero();   ///< camera centre (pose[3], pose[7], pose[11]), metres
   double height = 0;              ///< camera height above the floor, metres
   bool hasHeight = false;         ///< whether the file gave `height`
   bool included = false;          ///< excluded viewpoints are not part of the graph
-  /// Floor height under the camera, metres (position.z - height; position.z if unknown).
-  double floorHeight() const { return position.z - (hasHeight ? height : 0.0); }
+  /// Floor height under the camera, metres (position.z() - height; position.z() if unknown).
+  double floorHeight() const { return position.z() - (hasHeight ? height : 0.0); }
 };
 
 /// A directed navigable transition (`unobstructed[from][target]`, target included) with the

@@ -15,8 +15,8 @@ namespace justask::scene {
 struct RayHit {
   bool hit = false;
   float distance = 0;   ///< metres from the origin along the normalised direction
-  Vec3f point;          ///< world hit point, metres
-  Vec3f normal;         ///< geometric normal, unit, facing the ray origin
+  Vec3f point = Vec3f::Zero();   ///< world hit point, metres
+  Vec3f normal = Vec3f::Zero();  ///< geometric normal, unit, facing the ray origin
   bool frontFace = false;  ///< the ray hit the side the triangle's counter-clockwise winding faces
   int triangle = -1;    ///< triangle index into Scene::indices / 3
   SemanticIds semantics;  ///< Scene::triangleSemantics of that triangle (defaults when absent)

@@ -9,20 +9,15 @@
 #include <string>
 #include <vector>
 
-namespace justask::scene {
+#include "justask/scene/geometry.h"
 
-struct Vec2f {
-  float x = 0, y = 0;
-};
-struct Vec3f {
-  float x = 0, y = 0, z = 0;
-};
+namespace justask::scene {
 
 /// Axis-aligned box, metres.
 struct Bounds {
   Vec3f min{1e30f, 1e30f, 1e30f};
   Vec3f max{-1e30f, -1e30f, -1e30f};
-  bool empty() const { return min.x > max.x; }
+  bool empty() const { return min.x() > max.x(); }
   void extend(const Vec3f& p);
 };
 
@@ -75,9 +70,9 @@ struct SceneObject {
   int room = -1;        ///< index into rooms, -1 unknown
   int category = 0;     ///< mpcat40 index
   std::string categoryName;  ///< mpcat40 name
-  Vec3f center;         ///< metres
+  Vec3f center = Vec3f::Zero();    ///< metres
   Vec3f axis0{1, 0, 0}, axis1{0, 1, 0};  ///< unit box axes (the third is their cross product)
-  Vec3f halfSize;       ///< half extents along axis0, axis1, axis0 x axis1
+  Vec3f halfSize = Vec3f::Zero();  ///< half extents along axis0, axis1, axis0 x axis1
 };
 
 /// A triangle mesh scene. Built by loaders and generators, then shared as
