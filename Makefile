@@ -27,8 +27,10 @@ app: configure
 demo: app
 	./$(BUILD)/app/justask demo --out $(BUILD)/demo
 
+# After the tests, how many skipped and why (one line per reason); the status stays ctest's.
 test: build
-	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+	cd $(BUILD) && { ctest --output-on-failure -j $(JOBS); status=$$?; \
+	  bash $(CURDIR)/scripts/skip-summary.sh Testing/Temporary/LastTest.log; exit $$status; }
 
 bench: app
 	@if [ -d $(SHARED_DATA)/matterport/connectivity ]; then \

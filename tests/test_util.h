@@ -10,8 +10,12 @@
 
 namespace justask::testing {
 
-/// `<project>/../shared/data`.
-inline std::string sharedData() { return std::string(JUSTASK_SOURCE_DIR) + "/../shared/data"; }
+/// `<project>/../shared/data`, or $JUSTASK_SHARED_DATA where that is set (an empty or missing
+/// folder: no shared data, as in a user's clone).
+inline std::string sharedData() {
+  if (const char* d = std::getenv("JUSTASK_SHARED_DATA")) return d;
+  return std::string(JUSTASK_SOURCE_DIR) + "/../shared/data";
+}
 inline std::string connectivityDir() { return sharedData() + "/matterport/connectivity"; }
 inline std::string r2rDir() { return sharedData() + "/r2r"; }
 inline bool haveSharedData() {

@@ -1,4 +1,5 @@
-// T_a / T_b splits, interaction logs and augmented tasks (navgraph/exploration.h).
+// T_a / T_b splits, interaction logs and augmented tasks (navgraph/exploration.h), on a tiny
+// procedural dataset and (as ExplorationOnR2R) on real R2R data.
 
 #include <gtest/gtest.h>
 
@@ -10,6 +11,7 @@
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
 #include "justask/tasks/exploration.h"
+#include "procedural_data.h"
 #include "test_util.h"
 
 namespace {
@@ -17,6 +19,7 @@ namespace {
 using namespace justask;
 using namespace justask::navgraph;
 using namespace justask::tasks;
+using justask::testing::DataSource;
 using justask::testing::freshDir;
 using justask::testing::messageOf;
 
@@ -28,9 +31,8 @@ TEST(Exploration, SplitSizesFollowThePaper) {
   EXPECT_NE(messageOf<InvalidArgument>([] { parseSplitKind("shuffled"); }).find("shuffled"), std::string::npos);
 }
 
-TEST(Exploration, DisjointSplitSharesHousesNotPaths) {
-  JUSTASK_REQUIRE_SHARED_DATA();
-  const auto tasks = TaskSet::load(justask::testing::r2rDir() + "/R2R_val_seen.json");
+JUSTASK_DATA_TEST(Exploration, DisjointSplitSharesHousesNotPaths) {
+  const auto tasks = TaskSet::load(data.tasks);
   const auto [a, b] = splitTasks(tasks, SplitKind::Disjoint);
   const size_t n = tasks.episodes().size();
   EXPECT_EQ(a.episodes().size() + b.episodes().size(), n);
@@ -72,9 +74,8 @@ TEST(Exploration, DisjointSplitSharesHousesNotPaths) {
   }
 }
 
-TEST(Exploration, RandomSplitPermutesInstructions) {
-  JUSTASK_REQUIRE_SHARED_DATA();
-  const auto tasks = TaskSet::load(justask::testing::r2rDir() + "/R2R_val_seen.json");
+JUSTASK_DATA_TEST(Exploration, RandomSplitPermutesInstructions) {
+  const auto tasks = TaskSet::load(data.tasks);
   const auto [a, b] = splitTasks(tasks, SplitKind::Random, 7);
   const size_t n = tasks.episodes().size();
   EXPECT_EQ(a.episodes().size(), explorationSize(n));
@@ -164,11 +165,10 @@ TEST(Exploration, AugmentedTasksAreTheTraversedPaths) {
   EXPECT_EQ(twice.tasks()[1].pathId, "1_0_r1");
 }
 
-TEST(Exploration, AugmentedTasksRefuseStepsOffTheGraph) {
-  JUSTASK_REQUIRE_SHARED_DATA();
-  const auto tasks = TaskSet::load(justask::testing::r2rDir() + "/R2R_val_seen.json");
+JUSTASK_DATA_TEST(Exploration, AugmentedTasksRefuseStepsOffTheGraph) {
+  const auto tasks = TaskSet::load(data.tasks);
   const auto& t = tasks.tasks().front();
-  const auto graphs = NavGraphSet::load(justask::testing::connectivityDir(), {t.scan});
+  const auto graphs = NavGraphSet::load(data.connectivity, {t.scan});
   InteractionRecord r = sampleRecord("9_0", t.path, true);
   r.scan = t.scan;
   EXPECT_EQ(augmentedTasks({r}, 0, &graphs).tasks().front().path, t.path);
@@ -182,17 +182,18 @@ TEST(Exploration, AugmentedTasksRefuseStepsOffTheGraph) {
 
 namespace {
 
-TEST(Exploration, PreExplorationPathsAreNewShortestPathsInTheNewScans) {
-  JUSTASK_REQUIRE_SHARED_DATA();
-  const auto tasks = TaskSet::load(justask::testing::r2rDir() + "/R2R_val_seen.json");
+JUSTASK_DATA_TEST(Exploration, PreExplorationPathsAreNewShortestPathsInTheNewScans) {
+  const auto tasks = TaskSet::load(data.tasks);
   std::set<std::string> scanSet;
   for (const auto& t : tasks.tasks()) scanSet.insert(t.scan);
-  const std::vector<std::string> scans(scanSet.begin(), std::next(scanSet.begin(), 6));
-  const auto graphs = NavGraphSet::load(justask::testing::connectivityDir(), scans);
+  // Six houses (the procedural dataset has four), 20 paths in each.
+  const auto six = std::next(scanSet.begin(), std::min<long>(6, long(scanSet.size())));
+  const std::vector<std::string> scans(scanSet.begin(), six);
+  const auto graphs = NavGraphSet::load(data.connectivity, scans);
   PathSampleOptions o;
-  o.count = 120;
+  o.count = 20 * scans.size();
   const TaskSet paths = samplePaths(graphs, scans, o, tasks);
-  ASSERT_EQ(paths.tasks().size(), 120u);
+  ASSERT_EQ(paths.tasks().size(), o.count);
   EXPECT_TRUE(paths.episodes().empty());  // no instructions until the speaker writes them
   std::set<std::tuple<std::string, std::string, std::string>> excluded, seen;
   for (const auto& t : tasks.tasks()) {
@@ -230,7 +231,7 @@ TEST(Exploration, PreExplorationPathsAreNewShortestPathsInTheNewScans) {
     differ += other.tasks()[i].path != paths.tasks()[i].path;
   }
   EXPECT_EQ(same, paths.tasks().size());
-  EXPECT_GT(differ, 100u);
+  EXPECT_GT(6 * differ, 5 * paths.tasks().size());  // more than 100 of 120
 
   o.count = 1000000;
   const std::string m = messageOf<InvalidArgument>([&] { samplePaths(graphs, {scans[0]}, o, tasks); });

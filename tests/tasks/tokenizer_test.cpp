@@ -13,6 +13,7 @@
 
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
+#include "test_util.h"
 
 namespace {
 
@@ -241,7 +242,7 @@ TEST(Tokenizer, Coverage) {
 // ---- real R2R data ----
 
 TEST(Tokenizer, R2RTrainVocab) {
-  const std::string dir = JUSTASK_SOURCE_DIR "/../shared/data/r2r/";
+  const std::string dir = justask::testing::r2rDir() + "/";
   const std::string vocabPath = dir + "train_vocab.txt";
   const std::string trainPath = dir + "R2R_train.json";
   if (!std::filesystem::exists(vocabPath) || !std::filesystem::exists(trainPath)) {

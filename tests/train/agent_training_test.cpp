@@ -1,5 +1,6 @@
-// Agents on real R2R data with tiny configs: imitation overfits a handful of episodes, MC asks
-// more as epsilon grows, the noisy oracle, ASA's ask cost, resume == uninterrupted training.
+// Agents with tiny configs, on a tiny procedural dataset and (as *OnR2R) on real R2R data:
+// imitation overfits a handful of episodes, MC asks more as epsilon grows, the noisy oracle,
+// ASA's ask cost, resume == uninterrupted training.
 
 #include <gtest/gtest.h>
 
@@ -20,12 +21,14 @@
 #include "justask/train/report.h"
 #include "justask/train/speaker_trainer.h"
 #include "justask/train/trainer.h"
+#include "procedural_data.h"
 #include "test_util.h"
 
 namespace {
 
 using namespace justask;
 using namespace justask::train;
+using justask::testing::DataSource;
 using justask::testing::freshDir;
 using justask::testing::messageOf;
 
@@ -38,7 +41,7 @@ std::vector<std::string> iterationAndLoss(const std::string& csv) {
   return out;
 }
 
-// The first `paths` tasks of val_seen with their scans.
+// The first `paths` tasks of the data's task file with their scans.
 struct Fixture {
   std::shared_ptr<const navgraph::NavGraphSet> graphs;
   tasks::TaskSet tasks;
@@ -46,18 +49,18 @@ struct Fixture {
   AgentWorld world;
   std::vector<agent::EnvEpisode> episodes;
 
-  explicit Fixture(size_t paths) {
-    const auto all = tasks::TaskSet::load(justask::testing::r2rDir() + "/R2R_val_seen.json");
+  Fixture(const DataSource& data, size_t paths) {
+    const auto all = tasks::TaskSet::load(data.tasks);
     std::set<std::string> scans;
     for (size_t i = 0; i < paths; ++i) {
       tasks.add(all.tasks()[i]);
       scans.insert(all.tasks()[i].scan);
     }
     graphs = std::make_shared<const navgraph::NavGraphSet>(
-        navgraph::NavGraphSet::load(justask::testing::connectivityDir(), {scans.begin(), scans.end()}));
+        navgraph::NavGraphSet::load(data.connectivity, {scans.begin(), scans.end()}));
     world.graphs = graphs;
     world.candidates = std::make_shared<const navgraph::CandidateIndex>(graphs);
-    vocab = tasks::Vocab::load(justask::testing::r2rDir() + "/train_vocab.txt");
+    vocab = tasks::Vocab::load(data.vocab);
     episodes = agent::prepareEpisodes(tasks, *graphs, vocab);
   }
 
@@ -102,9 +105,8 @@ struct Fixture {
   }
 };
 
-TEST(AgentTraining, ImitationOverfitsAHandfulOfEpisodes) {
-  JUSTASK_REQUIRE_SHARED_DATA();
-  Fixture f(4);
+JUSTASK_DATA_TEST(AgentTraining, ImitationOverfitsAHandfulOfEpisodes) {
+  Fixture f(data, 4);
   TrainConfig c = f.overfitConfig();
   c.evalEvery = 50;
   const std::string out = freshDir("agent_overfit");
@@ -120,9 +122,8 @@ TEST(AgentTraining, ImitationOverfitsAHandfulOfEpisodes) {
   EXPECT_TRUE(std::filesystem::exists(out + "/log.csv"));
 }
 
-TEST(AgentTraining, TeacherFollowsTheEpisodesOwnPathDetoursIncluded) {
-  JUSTASK_REQUIRE_SHARED_DATA();
-  Fixture f(3);
+JUSTASK_DATA_TEST(AgentTraining, TeacherFollowsTheEpisodesOwnPathDetoursIncluded) {
+  Fixture f(data, 3);
   // A traversed trajectory with a detour (start, next, start, next, ..., goal), as human-guided
   // exploration produces: imitation must follow it, not the shortest path.
   std::vector<agent::EnvEpisode> eps = f.episodes;
@@ -147,9 +148,8 @@ TEST(AgentTraining, TeacherFollowsTheEpisodesOwnPathDetoursIncluded) {
   }
 }
 
-TEST(AgentTraining, ModelConfusionAsksMoreAsEpsilonGrows) {
-  JUSTASK_REQUIRE_SHARED_DATA();
-  Fixture f(8);
+JUSTASK_DATA_TEST(AgentTraining, ModelConfusionAsksMoreAsEpsilonGrows) {
+  Fixture f(data, 8);
   TrainConfig c = f.tinyConfig();
   c.iterations = 20;
   const std::string out = freshDir("agent_mc");
@@ -182,9 +182,8 @@ TEST(AgentTraining, ModelConfusionAsksMoreAsEpsilonGrows) {
   EXPECT_DOUBLE_EQ(f.eval(out + "/last.pt", always).summary.successRate, 1.0);
 }
 
-TEST(AgentTraining, OracleWithFullNoiseNeverGivesTheShortestPathAction) {
-  JUSTASK_REQUIRE_SHARED_DATA();
-  Fixture f(6);
+JUSTASK_DATA_TEST(AgentTraining, OracleWithFullNoiseNeverGivesTheShortestPathAction) {
+  Fixture f(data, 6);
   const agent::Oracle exact(0.0), noisy(1.0), half(0.5);
   std::mt19937_64 rng(7);
   int checked = 0, halfDiffers = 0, nearerCount = 0;
@@ -228,9 +227,8 @@ TEST(AgentTraining, OracleWithFullNoiseNeverGivesTheShortestPathAction) {
   EXPECT_NE(messageOf<InvalidArgument>([] { agent::Oracle bad(1.5); }), "no error");
 }
 
-TEST(AgentTraining, AskImitationAsksWhereTheAgentsOwnMoveIsWrong) {
-  JUSTASK_REQUIRE_SHARED_DATA();
-  Fixture f(4);
+JUSTASK_DATA_TEST(AgentTraining, AskImitationAsksWhereTheAgentsOwnMoveIsWrong) {
+  Fixture f(data, 4);
   TrainConfig c = f.overfitConfig();
   const std::string out = freshDir("agent_ask_imitation");
   trainAgent(c, f.data(), out, false, "", false);
@@ -326,9 +324,8 @@ TEST(AgentTraining, AskImitationAsksWhereTheAgentsOwnMoveIsWrong) {
   EXPECT_GT(misled.questions, exactQuestions);
 }
 
-TEST(AgentTraining, AskAgentWithALargeAskCostAsksLess) {
-  JUSTASK_REQUIRE_SHARED_DATA();
-  Fixture f(8);
+JUSTASK_DATA_TEST(AgentTraining, AskAgentWithALargeAskCostAsksLess) {
+  Fixture f(data, 8);
   auto questions = [&](double rAsk, const std::string& name) {
     TrainConfig c = f.tinyConfig();
     c.policy = Policy::ASA;
@@ -349,9 +346,8 @@ TEST(AgentTraining, AskAgentWithALargeAskCostAsksLess) {
   EXPECT_LT(costly, cheap) << "questions per episode: r_ask 0 -> " << cheap << ", r_ask 3 -> " << costly;
 }
 
-TEST(AgentTraining, ResumeAfterAStopEqualsAnUninterruptedRun) {
-  JUSTASK_REQUIRE_SHARED_DATA();
-  Fixture f(4);
+JUSTASK_DATA_TEST(AgentTraining, ResumeAfterAStopEqualsAnUninterruptedRun) {
+  Fixture f(data, 4);
   TrainConfig c = f.tinyConfig();
   c.model.dropout = 0.3;  // RNG state matters
   c.batchSize = 5;        // batches straddle epochs
@@ -379,9 +375,8 @@ TEST(AgentTraining, ResumeAfterAStopEqualsAnUninterruptedRun) {
   EXPECT_EQ(iterationAndLoss(full + "/log.csv"), iterationAndLoss(part + "/log.csv"));
 }
 
-TEST(AgentTraining, ExperimentsWriteRowsAndTheReportPlotsThem) {
-  JUSTASK_REQUIRE_SHARED_DATA();
-  Fixture f(4);
+JUSTASK_DATA_TEST(AgentTraining, ExperimentsWriteRowsAndTheReportPlotsThem) {
+  Fixture f(data, 4);
   TrainConfig c = f.tinyConfig();
   c.iterations = 5;
   const std::string dir = freshDir("agent_experiments");
@@ -472,9 +467,8 @@ TEST(AgentTraining, AgentFileErrorsNameTheFile) {
 
 namespace {
 
-TEST(Speaker, TinySpeakerLearnsItsPathsAndRoundTrips) {
-  JUSTASK_REQUIRE_SHARED_DATA();
-  Fixture f(4);
+JUSTASK_DATA_TEST(Speaker, TinySpeakerLearnsItsPathsAndRoundTrips) {
+  Fixture f(data, 4);
   train::SpeakerTrainOptions o;
   o.model.hidden = 64;
   o.model.wordEmbedding = 32;
@@ -517,9 +511,8 @@ TEST(Speaker, TinySpeakerLearnsItsPathsAndRoundTrips) {
 
 namespace {
 
-TEST(Exploration, HumanGuidedAgainstPreExplorationRunsAndResumes) {
-  JUSTASK_REQUIRE_SHARED_DATA();
-  Fixture f(6);
+JUSTASK_DATA_TEST(Exploration, HumanGuidedAgainstPreExplorationRunsAndResumes) {
+  Fixture f(data, 6);
   const std::string dir = freshDir("exploration_experiment");
   TrainConfig c = f.tinyConfig();
   c.iterations = 20;
@@ -623,9 +616,8 @@ TEST(Exploration, HumanGuidedAgainstPreExplorationRunsAndResumes) {
 
 namespace {
 
-TEST(Speaker, ResumeAfterAStopEqualsAnUninterruptedRun) {
-  JUSTASK_REQUIRE_SHARED_DATA();
-  Fixture f(4);
+JUSTASK_DATA_TEST(Speaker, ResumeAfterAStopEqualsAnUninterruptedRun) {
+  Fixture f(data, 4);
   train::SpeakerTrainOptions o;
   o.model.hidden = 32;
   o.model.wordEmbedding = 16;
