@@ -109,7 +109,7 @@ JUSTASK_DATA_TEST(AgentTraining, ImitationOverfitsAHandfulOfEpisodes) {
   Fixture f(data, 4);
   TrainConfig c = f.overfitConfig();
   c.evalEvery = 50;
-  const std::string out = freshDir("agent_overfit");
+  const std::string out = freshDir(data.name + "_agent_overfit");
   justask::setBlasThreads(2);  // OpenBLAS's own pool, as with OPENBLAS_NUM_THREADS unset on 2 cores
   const auto s = trainAgent(c, f.data(), out, false, "", false);
   EXPECT_EQ(s.iterations, 150);
@@ -152,7 +152,7 @@ JUSTASK_DATA_TEST(AgentTraining, ModelConfusionAsksMoreAsEpsilonGrows) {
   Fixture f(data, 8);
   TrainConfig c = f.tinyConfig();
   c.iterations = 20;
-  const std::string out = freshDir("agent_mc");
+  const std::string out = freshDir(data.name + "_agent_mc");
   trainAgent(c, f.data(), out, false, "", false);
   double last = -1;
   std::vector<double> qs;
@@ -230,7 +230,7 @@ JUSTASK_DATA_TEST(AgentTraining, OracleWithFullNoiseNeverGivesTheShortestPathAct
 JUSTASK_DATA_TEST(AgentTraining, AskImitationAsksWhereTheAgentsOwnMoveIsWrong) {
   Fixture f(data, 4);
   TrainConfig c = f.overfitConfig();
-  const std::string out = freshDir("agent_ask_imitation");
+  const std::string out = freshDir(data.name + "_agent_ask_imitation");
   trainAgent(c, f.data(), out, false, "", false);
   ASSERT_DOUBLE_EQ(f.eval(out + "/last.pt").summary.successRate, 1.0);
   std::vector<const agent::EnvEpisode*> batch;
@@ -335,7 +335,7 @@ JUSTASK_DATA_TEST(AgentTraining, AskAgentWithALargeAskCostAsksLess) {
     // on one OpenBLAS thread (another summation order); at 120 seeds 1-3 ask 2.6 to 4.7 times.
     c.iterations = 120;
     c.mlWeight = 0.2;
-    const std::string out = freshDir(name);
+    const std::string out = freshDir(data.name + "_" + name);
     trainAgent(c, f.data(), out, false, "", false);
     EvalOptions o;
     o.policy = Policy::ASA;
@@ -353,9 +353,9 @@ JUSTASK_DATA_TEST(AgentTraining, ResumeAfterAStopEqualsAnUninterruptedRun) {
   c.batchSize = 5;        // batches straddle epochs
   c.iterations = 8;
   c.evalEvery = 4;
-  const std::string full = freshDir("agent_full");
+  const std::string full = freshDir(data.name + "_agent_full");
   trainAgent(c, f.data(), full, false, "", false);
-  const std::string part = freshDir("agent_part");
+  const std::string part = freshDir(data.name + "_agent_part");
   TrainConfig first = c;
   first.iterations = 4;
   trainAgent(first, f.data(), part, false, "", false);
@@ -379,7 +379,7 @@ JUSTASK_DATA_TEST(AgentTraining, ExperimentsWriteRowsAndTheReportPlotsThem) {
   Fixture f(data, 4);
   TrainConfig c = f.tinyConfig();
   c.iterations = 5;
-  const std::string dir = freshDir("agent_experiments");
+  const std::string dir = freshDir(data.name + "_agent_experiments");
   trainAgent(c, f.data(), dir + "/base", false, "", false);
   TrainConfig a = c;
   a.policy = Policy::ASA;
@@ -419,7 +419,7 @@ JUSTASK_DATA_TEST(AgentTraining, ExperimentsWriteRowsAndTheReportPlotsThem) {
   EXPECT_NE(html.find("trained at C=0.40"), std::string::npos);
   EXPECT_EQ(html.find("<script"), std::string::npos);
   EXPECT_EQ(html.find("http://") == std::string::npos || html.find("xmlns=\"http://www.w3.org/2000/svg\"") != std::string::npos, true);
-  EXPECT_NE(messageOf<InvalidArgument>([&] { renderReport(freshDir("agent_empty_report")); }).find("nothing to report"),
+  EXPECT_NE(messageOf<InvalidArgument>([&] { renderReport(freshDir(data.name + "_agent_empty_report")); }).find("nothing to report"),
             std::string::npos);
   EXPECT_NE(messageOf<InvalidArgument>([] { parseNumberList("0.1,x", "--epsilons"); }).find("--epsilons"), std::string::npos);
 }
@@ -478,7 +478,7 @@ JUSTASK_DATA_TEST(Speaker, TinySpeakerLearnsItsPathsAndRoundTrips) {
   o.iterations = 300;
   o.evalEvery = 100;
   o.threads = 1;
-  const std::string out = freshDir("speaker_tiny");
+  const std::string out = freshDir(data.name + "_speaker_tiny");
   agent::SpeakerConfig untrainedConfig = o.model;
   untrainedConfig.vocabSize = f.vocab.size();
   untrainedConfig.featureSize = 0;
@@ -513,7 +513,7 @@ namespace {
 
 JUSTASK_DATA_TEST(Exploration, HumanGuidedAgainstPreExplorationRunsAndResumes) {
   Fixture f(data, 6);
-  const std::string dir = freshDir("exploration_experiment");
+  const std::string dir = freshDir(data.name + "_exploration_experiment");
   TrainConfig c = f.tinyConfig();
   c.iterations = 20;
   c.mlWeight = 1;
@@ -626,7 +626,7 @@ JUSTASK_DATA_TEST(Speaker, ResumeAfterAStopEqualsAnUninterruptedRun) {
   o.learningRate = 1e-2;
   o.iterations = 6;
   o.evalEvery = 3;
-  const std::string full = freshDir("speaker_full"), part = freshDir("speaker_part");
+  const std::string full = freshDir(data.name + "_speaker_full"), part = freshDir(data.name + "_speaker_part");
   trainSpeaker(o, f.world, f.episodes, &f.tasks, f.vocab, full, false);
   train::SpeakerTrainOptions first = o;
   first.iterations = 3;
@@ -640,7 +640,7 @@ JUSTASK_DATA_TEST(Speaker, ResumeAfterAStopEqualsAnUninterruptedRun) {
   EXPECT_EQ(iterationAndLoss(full + "/log.csv").size(), 7u);
   EXPECT_EQ(iterationAndLoss(full + "/log.csv"), iterationAndLoss(part + "/log.csv"));
   EXPECT_NE(messageOf<IoError>([&] {
-              trainSpeaker(o, f.world, f.episodes, &f.tasks, f.vocab, freshDir("speaker_none"), false, true);
+              trainSpeaker(o, f.world, f.episodes, &f.tasks, f.vocab, freshDir(data.name + "_speaker_none"), false, true);
             }).find("checkpoint.pt"),
             std::string::npos);
 }
