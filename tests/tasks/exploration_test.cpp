@@ -1,4 +1,4 @@
-// T_a / T_b splits, interaction logs and augmented tasks (navgraph/exploration.h), on a tiny
+// T_a / T_b splits, interaction logs and augmented tasks (tasks/exploration.h), on a tiny
 // procedural dataset and (as ExplorationOnR2R) on real R2R data.
 
 #include <gtest/gtest.h>
