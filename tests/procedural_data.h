@@ -38,12 +38,9 @@ inline DataSource r2rData() {
 
 // The angle in degrees between the moves from `a` to `b` and from `a` to `c`.
 inline double moveAngle(const navgraph::NavGraph& g, int a, int b, int c) {
-  const auto &pa = g.viewpoint(a).position, &pb = g.viewpoint(b).position,
-             &pc = g.viewpoint(c).position;
-  const double ux = pb.x - pa.x, uy = pb.y - pa.y, uz = pb.z - pa.z;
-  const double vx = pc.x - pa.x, vy = pc.y - pa.y, vz = pc.z - pa.z;
-  const double cosine = (ux * vx + uy * vy + uz * vz) /
-                        std::sqrt((ux * ux + uy * uy + uz * uz) * (vx * vx + vy * vy + vz * vz));
+  const navgraph::Vec3& p = g.viewpoint(a).position;
+  const navgraph::Vec3 u = g.viewpoint(b).position - p, v = g.viewpoint(c).position - p;
+  const double cosine = u.dot(v) / std::sqrt(u.squaredNorm() * v.squaredNorm());
   return std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / M_PI;
 }
 
