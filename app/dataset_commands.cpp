@@ -5,9 +5,11 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <set>
 
 #include "commands.h"
 #include "justask/core/error.h"
+#include "justask/core/string_util.h"
 #include "justask/tasks/dataset.h"
 #include "justask/tasks/task_files.h"
 
@@ -113,13 +115,13 @@ void addFilter(CLI::App* cmd) {
   filter->add_option("--rest", *rest, "R2R task file of the other tasks");
   filter->callback([=] {
     const auto f = filterByScans(TaskSet::load(*in), *in, *scans);
-    std::string missing;
-    for (const auto& s : f.missing) missing += (missing.empty() ? "" : ", ") + s;
-    if (!missing.empty()) std::fprintf(stderr, "note: no task of %s in scans %s\n", in->c_str(), missing.c_str());
+    if (!f.missing.empty()) {
+      std::fprintf(stderr, "note: no task of %s in scans %s\n", in->c_str(), joinList(f.missing).c_str());
+    }
     f.in.save(*out);
     if (!rest->empty()) f.rest.save(*rest);
     std::printf("%zu episodes in %zu scans -> %s; %zu others%s%s\n", f.in.episodes().size(),
-                f.in.scans().size() + f.missing.size(), out->c_str(), f.rest.episodes().size(),
+                std::set<std::string>(scans->begin(), scans->end()).size(), out->c_str(), f.rest.episodes().size(),
                 rest->empty() ? "" : " -> ", rest->c_str());
   });
 }

@@ -14,4 +14,10 @@ std::vector<std::string> splitList(const std::string& text, char separator, bool
   return out;
 }
 
+std::string joinList(const std::vector<std::string>& items, const std::string& separator) {
+  std::string out;
+  for (const auto& item : items) out += (out.empty() ? "" : separator) + item;
+  return out;
+}
+
 }  // namespace justask

@@ -23,6 +23,7 @@
 #include "justask/core/file_util.h"
 #include "justask/core/json_util.h"
 #include "justask/core/progress.h"
+#include "justask/core/string_util.h"
 #include "justask/core/timer.h"
 #include "justask/navgraph/nav_graph.h"
 #include "justask/renderer/panorama.h"
@@ -277,9 +278,7 @@ std::string defaultCnnPath() {
   for (const auto& p : tried) {
     if (fs::is_regular_file(p, ec)) return p;
   }
-  std::string list;
-  for (const auto& p : tried) list += (list.empty() ? "" : ", ") + p;
-  throw IoError("the default CNN (assets/" + rel + ") was not found; tried " + list +
+  throw IoError("the default CNN (assets/" + rel + ") was not found; tried " + joinList(tried) +
                 " (set JUSTASK_ASSETS to the assets folder, or pass --model)");
 }
 

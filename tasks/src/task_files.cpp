@@ -4,6 +4,7 @@
 #include <set>
 
 #include "justask/core/error.h"
+#include "justask/core/string_util.h"
 #include "justask/scene/mesh_io.h"
 #include "justask/scene/ray_caster.h"
 
@@ -57,13 +58,10 @@ ScanFilter filterByScans(const TaskSet& tasks, const std::string& file, const st
     present.insert(t.scan);
     (take.count(t.scan) ? f.in : f.rest).add(t);
   }
-  std::string missing;
   for (const auto& s : take) {
-    if (present.count(s)) continue;
-    f.missing.push_back(s);
-    missing += (missing.empty() ? "" : ", ") + s;
+    if (!present.count(s)) f.missing.push_back(s);
   }
-  if (f.in.tasks().empty()) throw InvalidArgument("--scans: no task of " + file + " is in scans " + missing);
+  if (f.in.tasks().empty()) throw InvalidArgument("--scans: no task of " + file + " is in scans " + joinList(f.missing));
   return f;
 }
 

@@ -24,3 +24,17 @@ TEST(SplitList, KeepsEmptyItemsBetweenSeparatorsAsGetlineDoes) {
 
 }  // namespace
 }  // namespace justask
+
+namespace justask {
+namespace {
+
+TEST(JoinList, PutsTheSeparatorBetweenItemsOnly) {
+  EXPECT_EQ(joinList({"a", "b", "c"}), "a, b, c");
+  EXPECT_EQ(joinList({"a", "b"}, ","), "a,b");
+  EXPECT_EQ(joinList({"only"}), "only");
+  EXPECT_EQ(joinList({}), "");
+  EXPECT_EQ(joinList(splitList("x,y,,z"), ","), "x,y,z");
+}
+
+}  // namespace
+}  // namespace justask

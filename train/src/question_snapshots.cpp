@@ -10,12 +10,18 @@
 
 namespace justask::train {
 
+namespace {
+
+// The marker numbered `label` on the floor under viewpoint `v`.
+renderer::SnapshotCandidate markerAt(int label, const navgraph::Viewpoint& v) {
+  return {label, v.position.x(), v.position.y(), v.floorHeight(), v.id};
+}
+
+}  // namespace
+
 std::vector<renderer::SnapshotCandidate> snapshotCandidates(const std::vector<navgraph::NavigableLocation>& navigable) {
   std::vector<renderer::SnapshotCandidate> out;
-  for (size_t k = 1; k < navigable.size(); ++k) {
-    const navgraph::Viewpoint& v = *navigable[k].viewpoint;
-    out.push_back({int(k), v.position.x(), v.position.y(), v.floorHeight(), v.id});
-  }
+  for (size_t k = 1; k < navigable.size(); ++k) out.push_back(markerAt(int(k), *navigable[k].viewpoint));
   return out;
 }
 
@@ -32,14 +38,14 @@ QuestionSnapshots writeQuestionSnapshots(const std::string& dataset, const std::
     for (size_t q = 0; q < rec.questions.size(); ++q) {
       auto& a = rec.questions[q];
       if (!mesh) mesh = scene::loadScene(joinPath(dataset, "scans/" + rec.scan + "/" + rec.scan + ".glb"));
-      const auto& v = g.viewpoint(g.index(a.viewpoint));
+      const int vp = g.index(a.viewpoint);
+      const auto& v = g.viewpoint(vp);
       std::vector<renderer::SnapshotCandidate> cands;
       a.answerLabel = 0;
-      const auto& cl = world.candidates->get(scan, g.index(a.viewpoint), nearestHeadingIndex(a.heading));
+      const auto& cl = world.candidates->get(scan, vp, nearestHeadingIndex(a.heading));
       for (size_t k = 0; k < cl.size(); ++k) {
-        const auto* c = cl[k].viewpoint;
-        cands.push_back({int(k) + 1, c->position.x(), c->position.y(), c->floorHeight(), c->id});
-        if (c->id == a.answer) a.answerLabel = int(k) + 1;
+        cands.push_back(markerAt(int(k) + 1, *cl[k].viewpoint));
+        if (cl[k].viewpoint->id == a.answer) a.answerLabel = int(k) + 1;
       }
       const renderer::CameraPose pose{v.position.x(), v.position.y(), v.position.z(), a.heading, 0.0};
       a.snapshot = policy + "/" + rec.instrId + "_q" + std::to_string(q) + ".png";

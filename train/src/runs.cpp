@@ -8,6 +8,7 @@
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
 #include "justask/core/json_util.h"
+#include "justask/core/string_util.h"
 #include "justask/core/timer.h"
 #include "justask/train/exploration_experiment.h"
 
@@ -23,10 +24,17 @@ WorldTasks loadWorldTasks(const World& w, const std::string& file, int maxInstru
   return t;
 }
 
+namespace {
+
+// What an agent file says it was trained as ("base" when it does not say).
+std::string trainedPolicy(const agent::LoadedAgent& a) { return a.meta.value("policy", std::string("base")); }
+
+}  // namespace
+
 agent::LoadedAgent loadCheckedAgent(const std::string& file, const World& w, const std::string& policy) {
   auto a = agent::loadAgent(file);
   checkAgentMatches(a, w, file);
-  const std::string p = a.meta.value("policy", std::string("base"));
+  const std::string p = trainedPolicy(a);
   if (!policy.empty() && p != policy) {
     throw InvalidArgument(file + ": expected an agent trained as " + policy + ", this one is " + p);
   }
@@ -76,7 +84,7 @@ TrainSummary runAgentTraining(const World& w, TrainConfig config, const AgentTra
 AgentEvalResult runAgentEval(const World& w, const AgentEvalRun& run) {
   auto loaded = agent::loadAgent(run.agent);
   checkAgentMatches(loaded, w, run.agent);
-  const std::string trainedAs = loaded.meta.value("policy", std::string("base"));
+  const std::string trainedAs = trainedPolicy(loaded);
   EvalOptions o = run.options;
   o.policy = parsePolicy(run.policy.empty() ? trainedAs : run.policy);
   if (o.policy == Policy::ASA && trainedAs != "asa") {
@@ -138,13 +146,11 @@ ExperimentResult runAsaExperiment(const World& w, const std::string& tasks, cons
   if (files.empty()) throw InvalidArgument("give ASA agents with --agent, or --ask-rewards to train them");
   const WorldTasks t = loadWorldTasks(w, tasks);
   std::vector<std::pair<double, agent::EnvDropModel>> list;
-  std::string names;
   for (const auto& f : files) {
     auto a = loadCheckedAgent(f, w, "asa");
     list.emplace_back(a.meta["train_config"].value("ask_reward", 0.1), a.model);
-    names += (names.empty() ? "" : ",") + f;
   }
-  return {asaSweep(list, w.world, t.episodes, t.tasks, seed), names};
+  return {asaSweep(list, w.world, t.episodes, t.tasks, seed), joinList(files, ",")};
 }
 
 ExperimentResult runNoiseExperiment(const World& w, const std::string& tasks, const NoiseExperimentRun& run,
