@@ -9,6 +9,7 @@
 
 #include "justask/core/error.h"
 #include "justask/core/timer.h"
+#include "justask/renderer/panorama.h"
 #include "justask/scene/procedural_house.h"
 
 namespace justask::bench {
@@ -102,12 +103,12 @@ double singleViewRate(Renderer& r, const std::vector<CameraPose>& poses, const R
 // Views/s of 36-view panoramas through renderMany(), at least one panorama.
 double panoramaRate(Renderer& r, const std::vector<CameraPose>& centres, const RenderSettings& s,
                     double seconds) {
-  gSink = gSink + r.renderMany(panoramaPoses(centres[0].x, centres[0].y, centres[0].z), s).size();
+  gSink = gSink + r.renderMany(discretizedViewPoses(centres[0].position), s).size();
   size_t views = 0, k = 0;
   Stopwatch clock;
   do {
     const CameraPose& c = centres[k++ % centres.size()];
-    const std::vector<Frame> frames = r.renderMany(panoramaPoses(c.x, c.y, c.z), s);
+    const std::vector<Frame> frames = r.renderMany(discretizedViewPoses(c.position), s);
     gSink = gSink + frames.back().rgb.data[0];
     views += frames.size();
   } while (clock.seconds() < seconds);
@@ -143,20 +144,12 @@ std::vector<CameraPose> roomPoses(const Scene& house, size_t count, uint64_t see
   for (size_t i = 0; i < count; ++i) {
     const scene::Room& r = *rooms[rng.next() % rooms.size()];
     CameraPose p;
-    p.x = r.box.min.x() + 0.4 + rng.uniform() * (r.box.max.x() - r.box.min.x() - 0.8);
-    p.y = r.box.min.y() + 0.4 + rng.uniform() * (r.box.max.y() - r.box.min.y() - 0.8);
-    p.z = r.box.min.z() + 1.5;
+    p.position.x() = r.box.min.x() + 0.4 + rng.uniform() * (r.box.max.x() - r.box.min.x() - 0.8);
+    p.position.y() = r.box.min.y() + 0.4 + rng.uniform() * (r.box.max.y() - r.box.min.y() - 0.8);
+    p.position.z() = r.box.min.z() + 1.5;
     p.heading = rng.uniform() * 2 * kPi;
     p.elevation = 0;
     out.push_back(p);
-  }
-  return out;
-}
-
-std::vector<CameraPose> panoramaPoses(double x, double y, double z) {
-  std::vector<CameraPose> out(36);
-  for (int i = 0; i < 36; ++i) {
-    out[size_t(i)] = {x, y, z, double(i % 12) * kPi / 6.0, double(i / 12 - 1) * kPi / 6.0};
   }
   return out;
 }

@@ -488,7 +488,7 @@ PrecomputeResult precomputeFeatures(const PrecomputeOptions& opt) {
             item.scan = sc.id;
             item.viewpoint = vp.id;
             std::vector<renderer::Frame> frames =
-                renderer::renderDiscretizedViews(*rend, vp.position.x(), vp.position.y(), vp.position.z(), rs);
+                renderer::renderDiscretizedViews(*rend, vp.position, rs);
             item.views.reserve(frames.size());
             for (auto& f : frames) item.views.push_back(std::move(f.rgb));
             busy += t.seconds();

@@ -70,20 +70,19 @@ std::vector<std::string> renderOutputNames(const RenderJob& job, const std::stri
 }
 
 int renderViewpoint(Renderer& r, const navgraph::Viewpoint& vp, const RenderJob& job, const std::string& dir) {
-  const double x = vp.position.x(), y = vp.position.y(), z = vp.position.z();
   const RenderSettings& s = job.settings;
   switch (job.mode) {
     case RenderMode::Views: {
-      const std::vector<Frame> frames = renderDiscretizedViews(r, x, y, z, s);
+      const std::vector<Frame> frames = renderDiscretizedViews(r, vp.position, s);
       for (size_t i = 0; i < frames.size(); ++i) writeFrame(dir, vp.id + "_" + std::to_string(i), frames[i], s);
       return int(frames.size());
     }
     case RenderMode::Single: {
-      writeFrame(dir, vp.id, r.render(CameraPose{x, y, z, job.heading, job.elevation}, s), s);
+      writeFrame(dir, vp.id, r.render(CameraPose{vp.position, job.heading, job.elevation}, s), s);
       return 1;
     }
     case RenderMode::Equirect: {
-      writeFrame(dir, vp.id + "_equirect", renderEquirect(r, x, y, z, s.width, s.height, s), s);
+      writeFrame(dir, vp.id + "_equirect", renderEquirect(r, vp.position, s.width, s.height, s), s);
       return 6;
     }
     case RenderMode::Skybox: {

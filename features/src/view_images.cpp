@@ -53,7 +53,7 @@ ViewImageSet renderViewImages(const ViewImageOptions& o) {
     rend->setScene(scene::loadScene(sc.mesh));
     for (int i = 0; i < sc.graph->size(); ++i) {
       const navgraph::Viewpoint& vp = sc.graph->viewpoint(i);
-      std::vector<renderer::Frame> frames = renderer::renderDiscretizedViews(*rend, vp.position.x(), vp.position.y(), vp.position.z(), rs);
+      std::vector<renderer::Frame> frames = renderer::renderDiscretizedViews(*rend, vp.position, rs);
       std::vector<renderer::ImageRGB> views;
       views.reserve(frames.size());
       for (auto& f : frames) views.push_back(std::move(f.rgb));

@@ -712,7 +712,7 @@ GraphBuildResult buildNavGraph(const RayCaster& rays, const scene::Robot& robot,
     const double x = round4(f.x()), y = round4(f.y()), z = round4(double(f.z()) + robot.cameraHeight);
     // Matterport's skybox frame (as real scans: world z = -skybox y), so that skybox face 0
     // is the ceiling, faces 1..4 look along headings 0, 90, 180, 270 degrees, 5 the floor.
-    vp.pose = {-1, 0, 0, x, 0, 0, -1, y, 0, -1, 0, z, 0, 0, 0, 1};
+    vp.pose << -1, 0, 0, x, 0, 0, -1, y, 0, -1, 0, z, 0, 0, 0, 1;
     vp.position = {x, y, z};
     vp.height = robot.cameraHeight;
     vp.hasHeight = true;

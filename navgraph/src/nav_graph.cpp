@@ -153,13 +153,14 @@ std::shared_ptr<const NavGraph> NavGraph::parse(const std::string& scan, const s
                           "key 'pose' entry " + std::to_string(k) + ": expected a number, got " +
                               typeName(x));
       }
-      v.pose[k] = x.get<double>();
-      if (!std::isfinite(v.pose[k])) {
+      double& entry = v.pose(long(k / 4), long(k % 4));
+      entry = x.get<double>();
+      if (!std::isfinite(entry)) {
         throw FormatError(source, where(i, v.id),
                           "key 'pose' entry " + std::to_string(k) + ": not finite");
       }
     }
-    v.position = {v.pose[3], v.pose[7], v.pose[11]};
+    v.position = v.pose.topRightCorner<3, 1>();
 
     auto inc = vp.find("included");
     if (inc == vp.end()) throw FormatError(source, where(i, v.id), "missing key 'included'");
@@ -370,7 +371,7 @@ std::string NavGraph::toJson() const {
     out += "{\"image_id\":" + json(v.id).dump() + ",\"pose\":[";
     for (size_t k = 0; k < 16; ++k) {
       if (k) out += ",";
-      out += json(v.pose[k]).dump();
+      out += json(v.pose(long(k / 4), long(k % 4))).dump();
     }
     out += std::string("],\"included\":") + (v.included ? "true" : "false");
     out += ",\"visible\":[";

@@ -29,49 +29,48 @@ void RenderSettings::validate() const {
 
 CameraBasis cameraBasis(double h, double e) {
   CameraBasis b;
-  b.forward = {std::sin(h) * std::cos(e), std::cos(h) * std::cos(e), std::sin(e)};
-  b.right = {std::cos(h), -std::sin(h), 0.0};
-  b.up = {-std::sin(h) * std::sin(e), -std::cos(h) * std::sin(e), std::cos(e)};
+  b.forward = Eigen::Vector3d(std::sin(h) * std::cos(e), std::cos(h) * std::cos(e), std::sin(e));
+  b.right = Eigen::Vector3d(std::cos(h), -std::sin(h), 0.0);
+  b.up = Eigen::Vector3d(-std::sin(h) * std::sin(e), -std::cos(h) * std::sin(e), std::cos(e));
   return b;
 }
 
-std::array<double, 3> pixelRay(const CameraBasis& b, const RenderSettings& s, double px, double py) {
+Eigen::Vector3d pixelRay(const CameraBasis& b, const RenderSettings& s, double px, double py) {
   const double tanV = std::tan(s.vfov / 2.0);
   const double tanH = tanV * double(s.width) / double(s.height);
   const double nx = (2.0 * px / double(s.width) - 1.0) * tanH;
   const double ny = (1.0 - 2.0 * py / double(s.height)) * tanV;
-  return {b.forward[0] + nx * b.right[0] + ny * b.up[0], b.forward[1] + nx * b.right[1] + ny * b.up[1],
-          b.forward[2] + nx * b.right[2] + ny * b.up[2]};
+  return b.forward + nx * b.right + ny * b.up;
 }
 
-std::array<float, 16> viewMatrix(const CameraPose& p) {
+Eigen::Matrix4f viewMatrix(const CameraPose& p) {
   const CameraBasis b = cameraBasis(p.heading, p.elevation);
-  const double c[3] = {p.x, p.y, p.z};
-  // Rows: right, up, -forward; translation -R c. Column-major storage m[col * 4 + row].
-  const std::array<double, 3> rows[3] = {b.right, b.up, {-b.forward[0], -b.forward[1], -b.forward[2]}};
-  std::array<float, 16> m{};
+  const Eigen::Vector3d& c = p.position;
+  // Rows: right, up, -forward; translation -R c, accumulated in double in axis order.
+  const Eigen::Vector3d rows[3] = {b.right, b.up, -b.forward};
+  Eigen::Matrix4f m = Eigen::Matrix4f::Zero();
   for (int r = 0; r < 3; ++r) {
     double t = 0;
     for (int k = 0; k < 3; ++k) {
-      m[size_t(k * 4 + r)] = float(rows[r][size_t(k)]);
-      t -= rows[r][size_t(k)] * c[k];
+      m(r, k) = float(rows[r][k]);
+      t -= rows[r][k] * c[k];
     }
-    m[size_t(12 + r)] = float(t);
+    m(r, 3) = float(t);
   }
-  m[15] = 1.0f;
+  m(3, 3) = 1.0f;
   return m;
 }
 
-std::array<float, 16> projectionMatrix(const RenderSettings& s) {
+Eigen::Matrix4f projectionMatrix(const RenderSettings& s) {
   const double f = 1.0 / std::tan(s.vfov / 2.0);
   const double aspect = double(s.width) / double(s.height);
   const double n = s.nearPlane, fa = s.farPlane;
-  std::array<float, 16> m{};
-  m[0] = float(f / aspect);
-  m[5] = float(f);
-  m[10] = float((fa + n) / (n - fa));
-  m[11] = -1.0f;
-  m[14] = float(2.0 * fa * n / (n - fa));
+  Eigen::Matrix4f m = Eigen::Matrix4f::Zero();
+  m(0, 0) = float(f / aspect);
+  m(1, 1) = float(f);
+  m(2, 2) = float((fa + n) / (n - fa));
+  m(3, 2) = -1.0f;
+  m(2, 3) = float(2.0 * fa * n / (n - fa));
   return m;
 }
 

@@ -135,8 +135,6 @@ struct ViewJob {
   Frame* frame = nullptr;
 };
 
-Vec3f toVec(const std::array<double, 3>& a) { return {float(a[0]), float(a[1]), float(a[2])}; }
-
 /// round(clamp(c, 0, 1) * 255) (c >= 0 after clamping, so adding 0.5 and truncating rounds).
 uint8_t toByte(float c) { return uint8_t(int(std::min(std::max(c, 0.0f), 1.0f) * 255.0f + 0.5f)); }
 
@@ -230,24 +228,18 @@ class EmbreeRenderer final : public Renderer {
     const double tanH = tanV * double(s.width) / double(s.height);
     for (size_t k = 0; k < poses.size(); ++k) {
       const CameraPose& p = poses[k];
-      if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.heading) &&
+      if (!(p.position.allFinite() && std::isfinite(p.heading) &&
             std::isfinite(p.elevation))) {
         throw InvalidArgument("camera pose must be finite");
       }
       const CameraBasis b = cameraBasis(p.heading, p.elevation);
       ViewJob& j = jobs[k];
-      j.origin = {float(p.x), float(p.y), float(p.z)};
-      j.forward = toVec(b.forward);
-      // pixelRay(): forward + ((2 px / W - 1) tanH) right + ((1 - 2 py / H) tanV) up.
-      std::array<double, 3> c{}, dx{}, dy{};
-      for (size_t a = 0; a < 3; ++a) {
-        c[a] = b.forward[a] - tanH * b.right[a] + tanV * b.up[a];
-        dx[a] = 2.0 * tanH / double(s.width) * b.right[a];
-        dy[a] = -2.0 * tanV / double(s.height) * b.up[a];
-      }
-      j.corner = toVec(c);
-      j.stepX = toVec(dx);
-      j.stepY = toVec(dy);
+      j.origin = p.position.cast<float>();
+      j.forward = b.forward.cast<float>();
+      // pixelRay(): forward + ((2 px / W - 1) tanH) right + ((1 - 2 py / H) tanV) up, in double.
+      j.corner = (b.forward - tanH * b.right + tanV * b.up).cast<float>();
+      j.stepX = (2.0 * tanH / double(s.width) * b.right).cast<float>();
+      j.stepY = (-2.0 * tanV / double(s.height) * b.up).cast<float>();
       Frame& f = frames[k];
       const size_t n = size_t(s.width) * size_t(s.height);
       if (s.rgb) f.rgb = ImageRGB{s.width, s.height, std::vector<uint8_t>(n * 3, 0)};

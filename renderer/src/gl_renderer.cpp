@@ -413,22 +413,23 @@ struct GlRenderer::Impl {
 
     // Camera-relative coordinates: projection * rotation, the translation applied in the shader.
     CameraPose origin = pose;
-    origin.x = origin.y = origin.z = 0;
-    const std::array<float, 16> view = viewMatrix(origin);
-    const std::array<float, 16> proj = projectionMatrix(s);
-    float viewProj[16];
+    origin.position.setZero();
+    const Eigen::Matrix4f view = viewMatrix(origin);
+    const Eigen::Matrix4f proj = projectionMatrix(s);
+    // Accumulated in double in k order (not Eigen's product, whose summation order may differ).
+    Eigen::Matrix4f viewProj;
     for (int c = 0; c < 4; ++c) {
       for (int r = 0; r < 4; ++r) {
         double sum = 0;
-        for (int k = 0; k < 4; ++k) sum += double(proj[size_t(k * 4 + r)]) * double(view[size_t(c * 4 + k)]);
-        viewProj[c * 4 + r] = float(sum);
+        for (int k = 0; k < 4; ++k) sum += double(proj(r, k)) * double(view(k, c));
+        viewProj(r, c) = float(sum);
       }
     }
     const CameraBasis basis = cameraBasis(pose.heading, pose.elevation);
     gl.UseProgram(program);
-    gl.UniformMatrix4fv(uViewProj, 1, GL_FALSE, viewProj);
-    gl.Uniform3f(uCamera, float(pose.x), float(pose.y), float(pose.z));
-    gl.Uniform3f(uForward, float(basis.forward[0]), float(basis.forward[1]), float(basis.forward[2]));
+    gl.UniformMatrix4fv(uViewProj, 1, GL_FALSE, viewProj.data());
+    gl.Uniform3f(uCamera, float(pose.position.x()), float(pose.position.y()), float(pose.position.z()));
+    gl.Uniform3f(uForward, float(basis.forward.x()), float(basis.forward.y()), float(basis.forward.z()));
     gl.Uniform1i(uLit, s.shading == Shading::Lit ? 1 : 0);
     gl.Uniform1i(uEuclidean, s.euclideanDepth ? 1 : 0);
     gl.BindVertexArray(vao);

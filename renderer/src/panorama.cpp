@@ -16,9 +16,10 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg30 = kPi / 6.0;
 
-using Vec = std::array<double, 3>;
+using Vec = Eigen::Vector3d;
 
-double dot(const Vec& a, const Vec& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+/// Summed in axis order (the results feed pixel positions; kept independent of Eigen's reduction order).
+double dot(const Vec& a, const Vec& b) { return a.x() * b.x() + a.y() * b.y() + a.z() * b.z(); }
 
 /// Exact bases (forward, right, up) of the cube faces; cameraBasis() of cubeFacePose() gives
 /// the same up to 1e-16.
@@ -47,30 +48,30 @@ void checkSize(int w, int h, const char* what) {
 
 }  // namespace
 
-std::vector<CameraPose> discretizedViewPoses(double x, double y, double z) {
+std::vector<CameraPose> discretizedViewPoses(const Eigen::Vector3d& centre) {
   std::vector<CameraPose> poses(36);
   for (int i = 0; i < 36; ++i) {
-    poses[size_t(i)] = CameraPose{x, y, z, (i % 12) * kDeg30, (i / 12 - 1) * kDeg30};
+    poses[size_t(i)] = CameraPose{centre, (i % 12) * kDeg30, (i / 12 - 1) * kDeg30};
   }
   return poses;
 }
 
-std::vector<Frame> renderDiscretizedViews(Renderer& renderer, double x, double y, double z,
+std::vector<Frame> renderDiscretizedViews(Renderer& renderer, const Eigen::Vector3d& centre,
                                           const RenderSettings& settings) {
   settings.validate();
-  return renderer.renderMany(discretizedViewPoses(x, y, z), settings);
+  return renderer.renderMany(discretizedViewPoses(centre), settings);
 }
 
-CameraPose cubeFacePose(CubeFace face, double x, double y, double z) {
+CameraPose cubeFacePose(CubeFace face, const Eigen::Vector3d& centre) {
   switch (face) {
-    case CubeFace::PosX: return {x, y, z, kPi / 2, 0};
-    case CubeFace::NegX: return {x, y, z, 3 * kPi / 2, 0};
-    case CubeFace::PosY: return {x, y, z, 0, 0};
-    case CubeFace::NegY: return {x, y, z, kPi, 0};
-    case CubeFace::PosZ: return {x, y, z, 0, kPi / 2};
-    case CubeFace::NegZ: return {x, y, z, 0, -kPi / 2};
+    case CubeFace::PosX: return {centre, kPi / 2, 0};
+    case CubeFace::NegX: return {centre, 3 * kPi / 2, 0};
+    case CubeFace::PosY: return {centre, 0, 0};
+    case CubeFace::NegY: return {centre, kPi, 0};
+    case CubeFace::PosZ: return {centre, 0, kPi / 2};
+    case CubeFace::NegZ: return {centre, 0, -kPi / 2};
   }
-  return {x, y, z, 0, 0};
+  return {centre, 0, 0};
 }
 
 Frame CubeMap::face(CubeFace f) const {
@@ -103,7 +104,7 @@ Frame CubeMap::face(CubeFace f) const {
   return out;
 }
 
-CubeMap renderCubeMap(Renderer& renderer, double x, double y, double z, int size, const RenderSettings& settings,
+CubeMap renderCubeMap(Renderer& renderer, const Eigen::Vector3d& centre, int size, const RenderSettings& settings,
                       int border) {
   checkSize(size, size, "cube face");
   if (border < 0 || border > size) throw InvalidArgument("cube border must be in [0, size], got " + std::to_string(border));
@@ -113,7 +114,7 @@ CubeMap renderCubeMap(Renderer& renderer, double x, double y, double z, int size
   s.vfov = 2.0 * std::atan(double(m) / double(size));
   s.validate();
   std::vector<CameraPose> poses;
-  for (int f = 0; f < 6; ++f) poses.push_back(cubeFacePose(CubeFace(f), x, y, z));
+  for (int f = 0; f < 6; ++f) poses.push_back(cubeFacePose(CubeFace(f), centre));
   std::vector<Frame> frames = renderer.renderMany(poses, s);
   if (frames.size() != 6) throw Error("renderer returned " + std::to_string(frames.size()) + " cube faces, expected 6");
   CubeMap cube;
@@ -155,7 +156,7 @@ void cubePixel(const CubeMap& cube, const Vec& dir, int& face, double& x, double
 
 }  // namespace
 
-std::array<float, 3> sampleCubeRgb(const CubeMap& cube, const Vec& dir) {
+Eigen::Vector3f sampleCubeRgb(const CubeMap& cube, const Vec& dir) {
   int face = 0;
   double x = 0, y = 0;
   cubePixel(cube, dir, face, x, y);
@@ -167,11 +168,11 @@ std::array<float, 3> sampleCubeRgb(const CubeMap& cube, const Vec& dir) {
   const double wx = fx - x0, wy = fy - y0;
   auto cl = [m](int v) { return std::min(std::max(v, 0), m - 1); };
   const int xa = cl(x0), xb = cl(x0 + 1), ya = cl(y0), yb = cl(y0 + 1);
-  std::array<float, 3> out{};
+  Eigen::Vector3f out = Eigen::Vector3f::Zero();
   for (int c = 0; c < 3; ++c) {
     const double v = (1 - wy) * ((1 - wx) * img.at(xa, ya)[c] + wx * img.at(xb, ya)[c]) +
                      wy * ((1 - wx) * img.at(xa, yb)[c] + wx * img.at(xb, yb)[c]);
-    out[size_t(c)] = float(v);
+    out[c] = float(v);
   }
   return out;
 }
@@ -224,7 +225,7 @@ void resampleFromCube(const CubeMap& cube, int width, int height, DirFn dirOf, I
       if (haveRgb) {
         const auto v = sampleCubeRgb(cube, d);
         for (int k = 0; k < 3; ++k) {
-          rgb->data[3 * i + size_t(k)] = uint8_t(std::lround(std::min(255.0f, std::max(0.0f, v[size_t(k)]))));
+          rgb->data[3 * i + size_t(k)] = uint8_t(std::lround(std::min(255.0f, std::max(0.0f, v[k]))));
         }
       }
       if (haveDepth || haveLabels) {
@@ -252,18 +253,22 @@ Frame equirectFromCubeMap(const CubeMap& cube, int width, int height) {
   return out;
 }
 
-Frame renderEquirect(Renderer& renderer, double x, double y, double z, int width, int height,
+Frame renderEquirect(Renderer& renderer, const Eigen::Vector3d& centre, int width, int height,
                      const RenderSettings& settings, int faceSize) {
   checkSize(width, height, "equirectangular image");
   RenderSettings s = settings;
   s.euclideanDepth = true;
   const int n = faceSize > 0 ? faceSize : std::max(1, (width + 3) / 4);
-  const CubeMap cube = renderCubeMap(renderer, x, y, z, n, s, 1);
+  const CubeMap cube = renderCubeMap(renderer, centre, n, s, 1);
   return equirectFromCubeMap(cube, width, height);
 }
 
-std::array<double, 9> poseRotation(const std::array<double, 16>& p) {
-  return {p[0], p[1], p[2], p[4], p[5], p[6], p[8], p[9], p[10]};
+Eigen::Matrix3d poseRotation(const Eigen::Matrix4d& pose) { return pose.topLeftCorner<3, 3>(); }
+
+Eigen::Matrix3d skyboxCanonicalRotation() {
+  Eigen::Matrix3d r;
+  r << -1, 0, 0, 0, 0, -1, 0, -1, 0;
+  return r;
 }
 
 int skyboxGlFace(int k) {
@@ -285,14 +290,13 @@ Vec glCubeDirection(int glFace, double sc, double tc) {
   throw InvalidArgument("GL cube face must be in [0, 5], got " + std::to_string(glFace));
 }
 
-Vec skyboxFaceDirection(int k, const std::array<double, 9>& r, int size, double px, double py) {
+Vec skyboxFaceDirection(int k, const Eigen::Matrix3d& r, int size, double px, double py) {
   const double sc = 2.0 * px / double(size) - 1.0, tc = 2.0 * py / double(size) - 1.0;
   const Vec d = glCubeDirection(skyboxGlFace(k), sc, tc);
-  return {-(r[0] * d[0] + r[1] * d[1] + r[2] * d[2]), -(r[3] * d[0] + r[4] * d[1] + r[5] * d[2]),
-          -(r[6] * d[0] + r[7] * d[1] + r[8] * d[2])};
+  return {-dot(r.row(0).transpose(), d), -dot(r.row(1).transpose(), d), -dot(r.row(2).transpose(), d)};
 }
 
-Skybox skyboxFromCubeMap(const CubeMap& cube, const std::array<double, 9>& rotation, int size) {
+Skybox skyboxFromCubeMap(const CubeMap& cube, const Eigen::Matrix3d& rotation, int size) {
   checkSize(size, size, "skybox face");
   Skybox sky;
   sky.size = size;
@@ -304,10 +308,10 @@ Skybox skyboxFromCubeMap(const CubeMap& cube, const std::array<double, 9>& rotat
   return sky;
 }
 
-Skybox renderSkybox(Renderer& renderer, const std::array<double, 16>& pose, int size, const RenderSettings& settings) {
+Skybox renderSkybox(Renderer& renderer, const Eigen::Matrix4d& pose, int size, const RenderSettings& settings) {
   RenderSettings s = settings;
   s.euclideanDepth = true;
-  const CubeMap cube = renderCubeMap(renderer, pose[3], pose[7], pose[11], size, s, 1);
+  const CubeMap cube = renderCubeMap(renderer, pose.topRightCorner<3, 1>(), size, s, 1);
   return skyboxFromCubeMap(cube, poseRotation(pose), size);
 }
 

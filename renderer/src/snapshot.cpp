@@ -98,7 +98,7 @@ ImageRGB makeSnapshot(Renderer& renderer, std::shared_ptr<const scene::Scene> sc
   std::vector<std::string> entries;
   int entryW = 1;
   for (const auto& c : candidates) {
-    const double dx = c.x - pose.x, dy = c.y - pose.y;
+    const double dx = c.x - pose.position.x(), dy = c.y - pose.position.y();
     char dist[32];
     std::snprintf(dist, sizeof(dist), "%.1f m", std::sqrt(dx * dx + dy * dy));
     entries.push_back(std::to_string(c.label) + ": " + relativeText(wrapPi(std::atan2(dx, dy) - pose.heading)) + ", " +
@@ -125,7 +125,7 @@ ImageRGB makeSnapshot(Renderer& renderer, std::shared_ptr<const scene::Scene> sc
   const double tanV = std::tan(s.vfov / 2.0), tanH = tanV * double(w) / double(h);
   for (size_t i = 0; i < candidates.size(); ++i) {
     const SnapshotCandidate& c = candidates[i];
-    const double head[3] = {c.x - pose.x, c.y - pose.y, c.z + options.markerHeight + options.headSize / 2 - pose.z};
+    const double head[3] = {c.x - pose.position.x(), c.y - pose.position.y(), c.z + options.markerHeight + options.headSize / 2 - pose.position.z()};
     const double zc = head[0] * basis.forward[0] + head[1] * basis.forward[1] + head[2] * basis.forward[2];
     if (zc <= s.nearPlane || zc >= s.farPlane) continue;
     const double xr = head[0] * basis.right[0] + head[1] * basis.right[1] + head[2] * basis.right[2];
@@ -182,7 +182,7 @@ ImageRGB makeSnapshot(Renderer& renderer, std::shared_ptr<const scene::Scene> sc
     const std::vector<cv::Point> tri = {{mid - 7, top}, {mid + 7, top}, {mid, top + 10}};
     cv::fillConvexPoly(canvas, tri, cv::Scalar(255, 255, 255), cv::LINE_AA);
     for (const auto& c : candidates) {
-      const double rel = std::atan2(c.x - pose.x, c.y - pose.y) - pose.heading;
+      const double rel = std::atan2(c.x - pose.position.x(), c.y - pose.position.y()) - pose.heading;
       const int x = xOf(rel);
       const int y = top + compassH / 2 + 2;
       cv::circle(canvas, cv::Point(x, y), std::max(4, compassH / 5), bgr(snapshotMarkerColor(c.label)), cv::FILLED,

@@ -50,8 +50,9 @@ const std::vector<justask::renderer::ImageRGB>& renders() {
     const auto& box = sc->rooms.at(0).box;
     justask::renderer::RenderSettings s;
     s.width = s.height = 224;
-    const auto frames = justask::renderer::renderDiscretizedViews(r.operator*(), (box.min.x() + box.max.x()) / 2,
-                                                                   (box.min.y() + box.max.y()) / 2, box.min.z() + 1.5, s);
+    const auto frames = justask::renderer::renderDiscretizedViews(
+        r.operator*(), Eigen::Vector3d((box.min.x() + box.max.x()) / 2, (box.min.y() + box.max.y()) / 2, box.min.z() + 1.5),
+        s);
     std::vector<justask::renderer::ImageRGB> v;
     for (const auto& f : frames) v.push_back(f.rgb);
     return v;

@@ -215,8 +215,8 @@ TEST(FeaturesPrecompute, KilledCommandResumesToTheSameBytes) {
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   const int pid = std::stoi(readFile(dir + "/pid"));
   const std::string log = workLogPath(out);
-  bool sawRecords = false;
-  for (int k = 0; k < 400 && !sawRecords; ++k) {
+  bool sawRecords = false;  // polled for up to 60 s (a loaded machine starts slowly)
+  for (int k = 0; k < 6000 && !sawRecords; ++k) {
     std::error_code ec;
     sawRecords = fs::exists(log, ec) && fs::file_size(log, ec) > 3000;
     if (!sawRecords) std::this_thread::sleep_for(std::chrono::milliseconds(10));

@@ -99,10 +99,10 @@ TEST(GraphBuilder, TwoRoomsDoorwayNotWall) {
     EXPECT_EQ(v.id.size(), 32u);
     EXPECT_EQ(v.id.find_first_not_of("0123456789abcdef"), std::string::npos) << v.id;
     // Matterport's skybox frame: rows (-1 0 0), (0 0 -1), (0 -1 0).
-    EXPECT_EQ(v.pose[0], -1.0);
-    EXPECT_EQ(v.pose[6], -1.0);
-    EXPECT_EQ(v.pose[9], -1.0);
-    EXPECT_EQ(v.pose[15], 1.0);
+    EXPECT_EQ(v.pose(0, 0), -1.0);
+    EXPECT_EQ(v.pose(1, 2), -1.0);
+    EXPECT_EQ(v.pose(2, 1), -1.0);
+    EXPECT_EQ(v.pose(3, 3), 1.0);
   }
   // Every edge that crosses the wall's plane does so inside the doorway; at least one does.
   int through = 0;

@@ -15,7 +15,7 @@ inline Viewpoint makeViewpoint(const std::string& id, double x, double y, double
   Viewpoint v;
   v.id = id;
   v.position = {x, y, z};
-  v.pose = {1, 0, 0, x, 0, 1, 0, y, 0, 0, 1, z, 0, 0, 0, 1};
+  v.pose << 1, 0, 0, x, 0, 1, 0, y, 0, 0, 1, z, 0, 0, 0, 1;
   v.height = 1.5;
   v.hasHeight = true;
   v.included = included;

@@ -36,9 +36,9 @@ std::vector<CameraPose> posesIn(const scene::Scene& house) {
     const double h = 0.9 + 1.7 * double(out.size());
     const double e = out.size() % 2 ? -0.25 : 0.1;
     if (out.size() % 2) {
-      out.push_back({(cx + r.box.min.x() + 0.4) / 2, (cy + r.box.min.y() + 0.4) / 2, r.box.min.z() + 1.5, h, e});
+      out.push_back({Eigen::Vector3d((cx + r.box.min.x() + 0.4) / 2, (cy + r.box.min.y() + 0.4) / 2, r.box.min.z() + 1.5), h, e});
     } else {
-      out.push_back({cx, cy, r.box.min.z() + 1.5, h, e});
+      out.push_back({Eigen::Vector3d(cx, cy, r.box.min.z() + 1.5), h, e});
     }
   }
   return out;

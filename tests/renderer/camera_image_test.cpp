@@ -13,10 +13,10 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::array<double, 4> mul(const std::array<float, 16>& m, const std::array<double, 4>& v) {
-  std::array<double, 4> r{};
+Eigen::Vector4d mul(const Eigen::Matrix4f& m, const Eigen::Vector4d& v) {
+  Eigen::Vector4d r = Eigen::Vector4d::Zero();
   for (int row = 0; row < 4; ++row) {
-    for (int k = 0; k < 4; ++k) r[size_t(row)] += double(m[size_t(k * 4 + row)]) * v[size_t(k)];
+    for (int k = 0; k < 4; ++k) r[row] += double(m(row, k)) * v[k];
   }
   return r;
 }
@@ -32,9 +32,7 @@ TEST(Camera, BasisFollowsTheConventions) {
   EXPECT_NEAR(b.right[1], -1, 1e-12);
   b = cameraBasis(1.1, 0.4);
   EXPECT_NEAR(b.forward[2], std::sin(0.4), 1e-12);
-  auto dot = [](const std::array<double, 3>& a, const std::array<double, 3>& c) {
-    return a[0] * c[0] + a[1] * c[1] + a[2] * c[2];
-  };
+  auto dot = [](const Eigen::Vector3d& a, const Eigen::Vector3d& c) { return a.dot(c); };
   EXPECT_NEAR(dot(b.forward, b.right), 0, 1e-12);
   EXPECT_NEAR(dot(b.forward, b.up), 0, 1e-12);
   EXPECT_NEAR(dot(b.right, b.up), 0, 1e-12);
@@ -45,7 +43,7 @@ TEST(Camera, PixelRaysAndMatricesAgree) {
   RenderSettings s;
   s.width = 64;
   s.height = 48;
-  const CameraPose pose{1.0, 2.0, 1.5, 0.7, -0.2};
+  const CameraPose pose{{1.0, 2.0, 1.5}, 0.7, -0.2};
   const auto basis = cameraBasis(pose.heading, pose.elevation);
   // The centre ray is the forward direction; the corner ray is at the half FOVs.
   const auto c = pixelRay(basis, s, 32, 24);
@@ -53,7 +51,8 @@ TEST(Camera, PixelRaysAndMatricesAgree) {
   const auto view = viewMatrix(pose), proj = projectionMatrix(s);
   // Project the point 3 m along the ray of pixel (10.5, 7.5): it lands on that pixel.
   const auto r = pixelRay(basis, s, 10.5, 7.5);
-  const std::array<double, 4> p{pose.x + 3 * r[0], pose.y + 3 * r[1], pose.z + 3 * r[2], 1.0};
+  Eigen::Vector4d p;
+  p << pose.position + 3 * r, 1.0;
   const auto eye = mul(view, p);
   EXPECT_NEAR(-eye[2], 3.0, 1e-5);  // z-depth: forward component of the ray is 1
   const auto clip = mul(proj, eye);

@@ -56,8 +56,8 @@ std::shared_ptr<const Scene> boxRoom(Vec3f wall = {0.6f, 0.4f, 0.2f}) {
 }
 
 // Exact ray parameter of the box room's wall hit from inside, and which face (instance id).
-double boxHit(const CameraPose& p, const std::array<double, 3>& d, int& face) {
-  const double o[3] = {p.x, p.y, p.z};
+double boxHit(const CameraPose& p, const Eigen::Vector3d& d, int& face) {
+  const Eigen::Vector3d& o = p.position;
   double best = 1e30;
   for (int a = 0; a < 3; ++a) {
     if (d[size_t(a)] == 0) continue;
@@ -71,7 +71,7 @@ double boxHit(const CameraPose& p, const std::array<double, 3>& d, int& face) {
   return best;
 }
 
-double norm(const std::array<double, 3>& d) { return std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]); }
+double norm(const Eigen::Vector3d& d) { return d.norm(); }
 
 int toByte(double c) { return int(std::lround(std::clamp(c, 0.0, 1.0) * 255.0)); }
 
@@ -97,8 +97,8 @@ TEST(EmbreeRenderer, BoxRoomExactDepths) {
   s.height = 48;
   s.rgb = false;
   s.depth = true;
-  for (const CameraPose pose : {CameraPose{2.0, 1.0, 1.25, 0.0, 0.0}, CameraPose{1.3, 2.2, 1.5, 2.3, -0.4},
-                                CameraPose{3.1, 0.7, 0.9, 5.1, 0.6}}) {
+  for (const CameraPose pose : {CameraPose{{2.0, 1.0, 1.25}, 0.0, 0.0}, CameraPose{{1.3, 2.2, 1.5}, 2.3, -0.4},
+                                CameraPose{{3.1, 0.7, 0.9}, 5.1, 0.6}}) {
     const auto basis = cameraBasis(pose.heading, pose.elevation);
     for (bool euclid : {false, true}) {
       s.euclideanDepth = euclid;
@@ -122,7 +122,7 @@ TEST(EmbreeRenderer, BoxRoomExactDepths) {
   s.euclideanDepth = false;
   s.width = 65;
   s.height = 49;
-  const Frame f = r->render({2.0, 1.0, 1.25, 0.0, 0.0}, s);
+  const Frame f = r->render({{2.0, 1.0, 1.25}, 0.0, 0.0}, s);
   EXPECT_NEAR(f.depth.data[size_t(24 * 65 + 32)], 2.0, 1e-4);
 }
 
@@ -135,7 +135,7 @@ TEST(EmbreeRenderer, NearAndFarPlanesClip) {
   s.depth = true;
   s.semantic = true;
   s.farPlane = 1.5f;  // the wall is 2 m away: nothing
-  Frame f = r->render({2.0, 1.0, 1.25, 0.0, 0.0}, s);
+  Frame f = r->render({{2.0, 1.0, 1.25}, 0.0, 0.0}, s);
   const size_t c = size_t(6 * 16 + 8);
   EXPECT_EQ(f.depth.data[c], 0.0f);
   EXPECT_EQ(f.labels.category[c], 0);
@@ -143,10 +143,10 @@ TEST(EmbreeRenderer, NearAndFarPlanesClip) {
   EXPECT_EQ(f.rgb.at(8, 6)[0], 0);
   s.farPlane = 100;
   s.nearPlane = 2.5f;
-  f = r->render({2.0, 1.0, 1.25, 0.0, 0.0}, s);
+  f = r->render({{2.0, 1.0, 1.25}, 0.0, 0.0}, s);
   EXPECT_EQ(f.depth.data[c], 0.0f);
   s.nearPlane = 0.05f;
-  f = r->render({2.0, 1.0, 1.25, 0.0, 0.0}, s);
+  f = r->render({{2.0, 1.0, 1.25}, 0.0, 0.0}, s);
   EXPECT_NEAR(f.depth.data[c], 2.0, 0.01);
 }
 
@@ -158,7 +158,7 @@ TEST(EmbreeRenderer, LitAndUnlitColoursFollowTheFormula) {
   s.width = 40;
   s.height = 30;
   s.semantic = true;
-  const CameraPose pose{1.5, 1.0, 1.0, 0.5, 0.1};
+  const CameraPose pose{{1.5, 1.0, 1.0}, 0.5, 0.1};
   const auto basis = cameraBasis(pose.heading, pose.elevation);
   const double floorC[3] = {0.2, 0.5, 0.3}, ceilC[3] = {0.9, 0.9, 0.9};
   for (Shading sh : {Shading::Lit, Shading::Unlit}) {
@@ -190,7 +190,7 @@ TEST(EmbreeRenderer, LitAndUnlitColoursFollowTheFormula) {
   s.shading = Shading::Unlit;
   s.width = 41;
   s.height = 31;
-  const Frame f = r->render({2.0, 1.0, 1.25, 0.0, 0.0}, s);
+  const Frame f = r->render({{2.0, 1.0, 1.25}, 0.0, 0.0}, s);
   EXPECT_EQ(int(f.rgb.at(20, 15)[0]), 153);
   EXPECT_EQ(int(f.rgb.at(20, 15)[1]), 102);
   EXPECT_EQ(int(f.rgb.at(20, 15)[2]), 51);
@@ -248,7 +248,7 @@ TEST(EmbreeRenderer, TexturedQuadIsSampledBilinearlyWithRepeat) {
     s.height = 60;
     s.vfov = 2 * std::atan(0.5);  // at 2 m the view spans exactly [-1, 1] x [0, 2]
     s.shading = Shading::Unlit;
-    const CameraPose pose{0, 0, 1, 0, 0};
+    const CameraPose pose{{0, 0, 1}, 0, 0};
     const Frame f = r->render(pose, s);
     double sumErr = 0;
     for (int y = 0; y < s.height; ++y) {
@@ -282,7 +282,7 @@ TEST(EmbreeRenderer, SemanticIdsAndNoHit) {
   s.height = 24;
   s.semantic = true;
   s.depth = true;
-  const CameraPose pose{2.0, 1.5, 1.0, 1.0, -0.3};
+  const CameraPose pose{{2.0, 1.5, 1.0}, 1.0, -0.3};
   const auto basis = cameraBasis(pose.heading, pose.elevation);
   const Frame f = r->render(pose, s);
   int agree = 0;
@@ -299,7 +299,7 @@ TEST(EmbreeRenderer, SemanticIdsAndNoHit) {
   const ImageRGB colored = colorizeLabels(f.labels);
   EXPECT_EQ(colored.width, 32);
   // Outside the room looking away: nothing at all.
-  const Frame none = r->render({2.0, -5.0, 1.0, kPi, 0.0}, s);
+  const Frame none = r->render({{2.0, -5.0, 1.0}, kPi, 0.0}, s);
   for (size_t i = 0; i < none.depth.data.size(); ++i) {
     ASSERT_EQ(none.depth.data[i], 0.0f);
     ASSERT_EQ(none.labels.category[i], 0);
@@ -321,7 +321,7 @@ TEST(EmbreeRenderer, AntialiasAveragesSubsamples) {
   s.semantic = true;
   const Vec3f c{(scene->rooms[0].box.min.x() + scene->rooms[0].box.max.x()) / 2,
                 (scene->rooms[0].box.min.y() + scene->rooms[0].box.max.y()) / 2, scene->rooms[0].box.min.z() + 1.5f};
-  const CameraPose pose{c.x(), c.y(), c.z(), 0.7, -0.2};
+  const CameraPose pose{{c.x(), c.y(), c.z()}, 0.7, -0.2};
   const Frame plain = r->render(pose, s);
   for (int n : {2, 3}) {
     s.antialias = n;
@@ -369,8 +369,7 @@ TEST(EmbreeRenderer, ThreadsAndBatchesGiveIdenticalImages) {
   std::vector<CameraPose> poses;
   for (int k = 0; k < 3; ++k) {
     const auto& room = scene->rooms[size_t(k)];
-    poses.push_back({(room.box.min.x() + room.box.max.x()) / 2.0, (room.box.min.y() + room.box.max.y()) / 2.0,
-                     room.box.min.z() + 1.5, 1.0 + 2.0 * k, 0.2 * (k - 1)});
+    poses.push_back({{(room.box.min.x() + room.box.max.x()) / 2.0, (room.box.min.y() + room.box.max.y()) / 2.0, room.box.min.z() + 1.5}, 1.0 + 2.0 * k, 0.2 * (k - 1)});
   }
   const std::vector<Frame> batch = two->renderMany(poses, s);
   ASSERT_EQ(batch.size(), poses.size());
@@ -459,7 +458,7 @@ TEST(EmbreeRenderer, BadInputGivesClearErrors) {
   EXPECT_NE(messageOf<InvalidArgument>([&] { r->renderMany({CameraPose{}}, s); }).find("vertical FOV"),
             std::string::npos);
   s.vfov = 1.0;
-  EXPECT_EQ(messageOf<InvalidArgument>([&] { r->render({std::nan(""), 0, 0, 0, 0}, s); }),
+  EXPECT_EQ(messageOf<InvalidArgument>([&] { r->render({{std::nan(""), 0, 0}, 0, 0}, s); }),
             "camera pose must be finite");
   BackendRequest req;
   req.backend = Backend::Embree;

@@ -44,7 +44,7 @@ const Face kFaces[6] = {
     {"south wall", {0.3f, 0.3f, 0.9f}, {1, 12, 0}}, {"north wall", {0.9f, 0.7f, 0.1f}, {1, 13, 0}},
     {"floor", {0.5f, 0.5f, 0.5f}, {2, 14, 0}},      {"ceiling", {0.95f, 0.95f, 0.95f}, {17, 15, 0}},
 };
-const CameraPose kRoomCamera{2.0, 1.0, 1.2, 0.0, 0.0};  // looks along +y at the north wall, 2 m away
+const CameraPose kRoomCamera{{2.0, 1.0, 1.2}, 0.0, 0.0};  // looks along +y at the north wall, 2 m away
 
 std::shared_ptr<const scene::Scene> boxRoom() {
   auto s = std::make_shared<scene::Scene>();
@@ -69,13 +69,13 @@ std::shared_ptr<const scene::Scene> boxRoom() {
 struct RoomHit {
   int face = -1;
   double t = 0;
-  std::array<double, 3> dir{};
+  Eigen::Vector3d dir = Eigen::Vector3d::Zero();
   double edgeDistance = 0;
 };
 RoomHit roomHit(const CameraPose& pose, const RenderSettings& s, double px, double py) {
   RoomHit h;
   h.dir = pixelRay(cameraBasis(pose.heading, pose.elevation), s, px, py);
-  const double c[3] = {pose.x, pose.y, pose.z};
+  const Eigen::Vector3d& c = pose.position;
   h.t = 1e30;
   for (int a = 0; a < 3; ++a) {
     if (h.dir[size_t(a)] == 0) continue;
@@ -95,7 +95,7 @@ RoomHit roomHit(const CameraPose& pose, const RenderSettings& s, double px, doub
   return h;
 }
 
-double norm(const std::array<double, 3>& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+double norm(const Eigen::Vector3d& v) { return v.norm(); }
 
 /// The contract's byte for albedo channel `a` (Lit: with |n . v| = `cosine`).
 int expectedByte(double a, Shading shading, double cosine) {
@@ -424,9 +424,9 @@ const HouseView& houseView() {
     o.seed = 1;
     h.scene = scene::generateHouse(o);
     const scene::Room& room = h.scene->rooms.at(0);
-    h.pose.x = 0.5 * (double(room.box.min.x()) + double(room.box.max.x()));
-    h.pose.y = 0.5 * (double(room.box.min.y()) + double(room.box.max.y()));
-    h.pose.z = double(room.box.min.z()) + 1.5;
+    h.pose.position.x() = 0.5 * (double(room.box.min.x()) + double(room.box.max.x()));
+    h.pose.position.y() = 0.5 * (double(room.box.min.y()) + double(room.box.max.y()));
+    h.pose.position.z() = double(room.box.min.z()) + 1.5;
     h.pose.heading = 0.7;
     h.pose.elevation = -0.15;
     return h;

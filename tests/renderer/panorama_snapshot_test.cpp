@@ -44,7 +44,7 @@ using justask::testing::messageOf;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-using Vec = std::array<double, 3>;
+using Vec = Eigen::Vector3d;
 
 Vec normalized(const Vec& d) {
   const double n = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
@@ -52,7 +52,7 @@ Vec normalized(const Vec& d) {
 }
 
 /// The colour DirectionRenderer gives a direction: a smooth function, (1 + unit d) * 127.5.
-std::array<double, 3> directionColor(const Vec& d) {
+Vec directionColor(const Vec& d) {
   const Vec u = normalized(d);
   return {127.5 * (1 + u[0]), 127.5 * (1 + u[1]), 127.5 * (1 + u[2])};
 }
@@ -102,7 +102,7 @@ class DirectionRenderer : public Renderer {
         if (s.depth || s.semantic) {
           const Vec u = normalized(d);
           int wall = 0;
-          const double t = boxDistance({pose.x, pose.y, pose.z}, u, wall);
+          const double t = boxDistance(pose.position, u, wall);
           if (s.depth) {
             const double fwd = u[0] * b.forward[0] + u[1] * b.forward[1] + u[2] * b.forward[2];
             f.depth.data[i] = float(s.euclideanDepth ? t : t * fwd);
@@ -218,12 +218,12 @@ int glSelectFace(const Vec& r, double& s, double& t) {
 /// Renders what MatterSim shows from a `_skybox_small` image: slices as NavGraph.cpp does,
 /// uploads row 0 as t = 0, draws with Model = R_pose * Scale and View = Rx(-pi/2 + e)
 /// Rz(pi + h), GL_LINEAR + CLAMP_TO_EDGE, and reads the framebuffer bottom row first.
-ImageRGB matterSimRender(const ImageRGB& small, const std::array<double, 16>& poseRowMajor, double heading,
+ImageRGB matterSimRender(const ImageRGB& small, const Eigen::Matrix4d& pose, double heading,
                          double elevation, int width, int height, double vfov) {
   const int w = small.width / 6, h = small.height;
   const int offset[6] = {2 * w, 4 * w, 0 * w, 5 * w, 1 * w, 3 * w};  // xpos xneg ypos yneg zpos zneg
   float posearr[16];
-  for (int i = 0; i < 16; ++i) posearr[i] = float(poseRowMajor[size_t(i)]);
+  for (int i = 0; i < 16; ++i) posearr[i] = float(pose(i / 4, i % 4));  // the file's row-major order
   Mat4 rot;
   for (int i = 0; i < 16; ++i) rot[size_t(i)] = posearr[i];  // glm::make_mat4 (column-major read)
   rot = transpose(rot);
@@ -267,36 +267,47 @@ ImageRGB matterSimRender(const ImageRGB& small, const std::array<double, 16>& po
   return out;
 }
 
-std::array<double, 16> poseWith(const std::array<double, 9>& r, double x, double y, double z) {
-  return {r[0], r[1], r[2], x, r[3], r[4], r[5], y, r[6], r[7], r[8], z, 0, 0, 0, 1};
+Eigen::Matrix4d poseWith(const Eigen::Matrix3d& r, double x, double y, double z) {
+  Eigen::Matrix4d p = Eigen::Matrix4d::Identity();
+  p.topLeftCorner<3, 3>() = r;
+  p.topRightCorner<3, 1>() = Eigen::Vector3d(x, y, z);
+  return p;
+}
+Eigen::Matrix3d rotation(std::initializer_list<double> rowMajor) {
+  Eigen::Matrix3d r;
+  auto it = rowMajor.begin();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) r(i, j) = *it++;
+  }
+  return r;
 }
 /// The rotation of viewpoint 0 of Matterport scan 17DRP5sb8fy (a real Matterport pose).
-const std::array<double, 9> kMatterportPose = {-0.933673, -0.00108599, -0.358126, 0.357569, -0.0201258,
-                                               -0.933673, -0.00618353, -0.999797, 0.0191816};
-const std::array<double, 9> kIdentity = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+const Eigen::Matrix3d kMatterportPose = rotation({-0.933673, -0.00108599, -0.358126, 0.357569, -0.0201258,
+                                                   -0.933673, -0.00618353, -0.999797, 0.0191816});
+const Eigen::Matrix3d kIdentity = Eigen::Matrix3d::Identity();
+const Eigen::Matrix3d kSkyboxCanonicalPose = skyboxCanonicalRotation();
 
 }  // namespace
 
 // ---- Panoramas ------------------------------------------------------------------------
 
 TEST(PanoramaTest, DiscretizedViewsFollowViewIndexInOneBatch) {
-  const auto poses = discretizedViewPoses(1, 2, 1.5);
+  const auto poses = discretizedViewPoses(Eigen::Vector3d(1, 2, 1.5));
   ASSERT_EQ(poses.size(), 36u);
   for (int i = 0; i < 36; ++i) {
     EXPECT_NEAR(poses[size_t(i)].heading, (i % 12) * kPi / 6, 1e-12) << i;
     EXPECT_NEAR(poses[size_t(i)].elevation, (i / 12 - 1) * kPi / 6, 1e-12) << i;
-    EXPECT_EQ(poses[size_t(i)].x, 1);
-    EXPECT_EQ(poses[size_t(i)].z, 1.5);
+    EXPECT_EQ(poses[size_t(i)].position, Eigen::Vector3d(1, 2, 1.5));
   }
   DirectionRenderer r;
   RenderSettings s;
   s.width = 32;
   s.height = 24;
-  const auto frames = renderDiscretizedViews(r, 0, 0, 0, s);
+  const auto frames = renderDiscretizedViews(r, Eigen::Vector3d::Zero(), s);
   ASSERT_EQ(frames.size(), 36u);
   EXPECT_EQ(r.manyCalls, 1);
   // View 14: heading 60 deg, horizon; view 0 looks 30 deg down; view 24 30 deg up.
-  const Frame direct = r.render(CameraPose{0, 0, 0, kPi / 3, 0}, s);
+  const Frame direct = r.render(CameraPose{{0, 0, 0}, kPi / 3, 0}, s);
   EXPECT_EQ(frames[14].rgb.data, direct.rgb.data);
   double mean = 0, mx = 0;
   compareWithDirections(frames[0].rgb, [&](double px, double py) { return pixelRay(cameraBasis(0, -kPi / 6), s, px, py); }, mean, mx);
@@ -307,7 +318,7 @@ TEST(PanoramaTest, DiscretizedViewsFollowViewIndexInOneBatch) {
 TEST(PanoramaTest, CubeFacesHaveTheDocumentedOrientation) {
   DirectionRenderer r;
   RenderSettings s;
-  const CubeMap cube = renderCubeMap(r, 0, 0, 0, 16, s, 0);
+  const CubeMap cube = renderCubeMap(r, Eigen::Vector3d::Zero(), 16, s, 0);
   // The documented faces: forward, image right, image up.
   const Vec fwd[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
   const Vec right[6] = {{0, -1, 0}, {0, 1, 0}, {1, 0, 0}, {-1, 0, 0}, {1, 0, 0}, {1, 0, 0}};
@@ -341,8 +352,8 @@ TEST(PanoramaTest, CubeFacesHaveTheDocumentedOrientation) {
 TEST(PanoramaTest, CubeBorderOnlyExtendsTheFace) {
   DirectionRenderer r;
   RenderSettings s;
-  const CubeMap plain = renderCubeMap(r, 0, 0, 0, 24, s, 0);
-  const CubeMap padded = renderCubeMap(r, 0, 0, 0, 24, s, 1);
+  const CubeMap plain = renderCubeMap(r, Eigen::Vector3d::Zero(), 24, s, 0);
+  const CubeMap padded = renderCubeMap(r, Eigen::Vector3d::Zero(), 24, s, 1);
   EXPECT_EQ(padded.faces[0].rgb.width, 26);
   for (int f = 0; f < 6; ++f) {
     const Frame a = plain.face(CubeFace(f)), b = padded.face(CubeFace(f));
@@ -358,7 +369,7 @@ TEST(PanoramaTest, EquirectResamplesTheCubeMap) {
   s.semantic = true;
   const int w = 512, h = 256;
   const Vec c = {0.3, 0.5, -0.1};
-  const Frame pano = renderEquirect(r, c[0], c[1], c[2], w, h, s);
+  const Frame pano = renderEquirect(r, c, w, h, s);
   ASSERT_EQ(pano.rgb.width, w);
   ASSERT_EQ(pano.rgb.height, h);
   double mean = 0, mx = 0;
@@ -391,12 +402,12 @@ TEST(PanoramaTest, EquirectResamplesTheCubeMap) {
 TEST(PanoramaTest, RejectsBadSizes) {
   DirectionRenderer r;
   RenderSettings s;
-  EXPECT_NE(messageOf<InvalidArgument>([&] { renderEquirect(r, 0, 0, 0, 0, 512, s); }).find("must be positive"),
+  EXPECT_NE(messageOf<InvalidArgument>([&] { renderEquirect(r, Eigen::Vector3d::Zero(), 0, 512, s); }).find("must be positive"),
             std::string::npos);
-  EXPECT_NE(messageOf<InvalidArgument>([&] { renderCubeMap(r, 0, 0, 0, -4, s); }).find("must be positive"),
+  EXPECT_NE(messageOf<InvalidArgument>([&] { renderCubeMap(r, Eigen::Vector3d::Zero(), -4, s); }).find("must be positive"),
             std::string::npos);
   s.vfov = kPi;
-  EXPECT_NE(messageOf<InvalidArgument>([&] { renderDiscretizedViews(r, 0, 0, 0, s); }).find("(0, 180)"),
+  EXPECT_NE(messageOf<InvalidArgument>([&] { renderDiscretizedViews(r, Eigen::Vector3d::Zero(), s); }).find("(0, 180)"),
             std::string::npos);
 }
 
@@ -443,7 +454,7 @@ TEST(SkyboxTest, MatterSimShowsWhatWeRenderForAnyPose) {
   RenderSettings s;
   s.width = 160;
   s.height = 120;
-  const std::pair<const char*, std::array<double, 9>> poses[3] = {
+  const std::pair<const char*, Eigen::Matrix3d> poses[3] = {
       {"identity", kIdentity}, {"canonical", kSkyboxCanonicalPose}, {"matterport", kMatterportPose}};
   const double views[][2] = {{0, 0}, {kPi / 2, 0}, {kPi, kPi / 6}, {4.0, -kPi / 6}, {0.3, 0.9}, {5.5, -0.94}};
   for (const auto& [name, rot] : poses) {
@@ -453,7 +464,7 @@ TEST(SkyboxTest, MatterSimShowsWhatWeRenderForAnyPose) {
     ASSERT_EQ(small.width, 6 * 128);
     for (const auto& v : views) {
       const ImageRGB sim = matterSimRender(small, pose, v[0], v[1], s.width, s.height, s.vfov);
-      const Frame direct = r.render(CameraPose{0.2, -0.4, 1.5, v[0], v[1]}, s);
+      const Frame direct = r.render(CameraPose{{0.2, -0.4, 1.5}, v[0], v[1]}, s);
       const double mae = meanAbsoluteError(sim, direct.rgb);
       EXPECT_LT(mae, 1.0) << name << " heading " << v[0] << " elevation " << v[1] << ": "
                           << saveForInspection(sim, std::string("mattersim_") + name);
@@ -484,7 +495,7 @@ TEST(SkyboxTest, MatterSimOnTheSkyboxOfAHouseMatchesEmbree) {
   ASSERT_EQ(small.height, 512);
   for (double h : {0.0, 2.0}) {
     const ImageRGB sim = matterSimRender(small, pose, h, 0.2, s.width, s.height, s.vfov);
-    const Frame direct = embree->render(CameraPose{x, y, z, h, 0.2}, s);
+    const Frame direct = embree->render(CameraPose{{x, y, z}, h, 0.2}, s);
     const double mae = meanAbsoluteError(sim, direct.rgb);
     std::printf("MatterSim from our 512-pixel skybox JPEG vs Embree direct, heading %.1f: MAE %.2f\n", h, mae);
     EXPECT_LT(mae, 6.0) << saveForInspection(sim, "mattersim_house") << " vs "
@@ -552,7 +563,7 @@ TEST(SnapshotTest, MarkerBehindAWallIsHiddenAndOneInViewIsDrawn) {
   RenderSettings s;
   s.width = 320;
   s.height = 240;
-  const CameraPose pose{0, 0, 1.5, 0, -0.2};
+  const CameraPose pose{{0, 0, 1.5}, 0, -0.2};
   const std::vector<SnapshotCandidate> cands = {{1, -1.5, 6, 0, "open"}, {2, 2, 6, 0, "hidden"}};
   for (bool wall : {true, false}) {
     SnapshotLayout lay;
@@ -741,7 +752,7 @@ TEST_F(RenderCliTest, RenderDatasetIsResumableAndAtomic) {
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   const int pid = std::stoi(slurpFile(dir_ + "/pid"));
-  for (int k = 0; k < 200; ++k) {
+  for (int k = 0; k < 2400; ++k) {  // up to 60 s: the first files come late on a loaded machine
     size_t files = 0;
     std::error_code ec;
     if (fs::is_directory(big + "/room", ec)) {

@@ -96,7 +96,7 @@ Views renderViews(const std::string& dataset, const std::vector<std::string>& sc
     if (o.maxViewpointsPerScan > 0) n = std::min(n, int(o.maxViewpointsPerScan));
     for (int i = 0; i < n; ++i) {
       const auto& vp = g.viewpoint(i);
-      const auto all = renderer::discretizedViewPoses(vp.position.x(), vp.position.y(), vp.position.z());
+      const auto all = renderer::discretizedViewPoses(vp.position);
       std::vector<int> idx(36);
       for (int k = 0; k < 36; ++k) idx[size_t(k)] = k;
       std::shuffle(idx.begin(), idx.end(), rng);

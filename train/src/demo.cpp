@@ -86,11 +86,11 @@ void runDemo(const DemoOptions& d) {
     const Viewpoint& vp = graphs->get(first.scan).viewpoint(graphs->get(first.scan).index(first.path[0]));
     const std::string dir = joinPath(d.out, "renders");
     RenderSettings s;
-    const auto views = renderDiscretizedViews(*r, vp.position.x(), vp.position.y(), vp.position.z(), s);
+    const auto views = renderDiscretizedViews(*r, vp.position, s);
     for (size_t i = 0; i < views.size(); ++i) {
       writeImage(joinPath(dir, vp.id + "_" + std::to_string(i) + ".jpg"), views[i].rgb);
     }
-    const Frame pano = renderEquirect(*r, vp.position.x(), vp.position.y(), vp.position.z(), 2048, 1024, s);
+    const Frame pano = renderEquirect(*r, vp.position, 2048, 1024, s);
     writeImage(joinPath(dir, vp.id + "_equirect.jpg"), pano.rgb);
     // What a person sees when the agent asks at the start: the view with the navigable
     // candidates numbered as the simulator orders them.
@@ -99,7 +99,7 @@ void runDemo(const DemoOptions& d) {
     Simulator sim(graphs, cfg);
     sim.newEpisode({first.scan}, {first.path[0]}, {first.heading}, {0.0});
     const SimState& st = sim.getState()[0];
-    const CameraPose pose{vp.position.x(), vp.position.y(), vp.position.z(), st.heading, st.elevation};
+    const CameraPose pose{vp.position, st.heading, st.elevation};
     const ImageRGB snap = makeSnapshot(*r, mesh, pose, s, snapshotCandidates(st.navigableLocations));
     writeImage(joinPath(dir, vp.id + "_snapshot.png"), snap);
     std::cout << "   " << r->description() << ": 36 views, an equirect and a snapshot with "

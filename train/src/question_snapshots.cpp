@@ -47,7 +47,7 @@ QuestionSnapshots writeQuestionSnapshots(const std::string& dataset, const std::
         cands.push_back(markerAt(int(k) + 1, *cl[k].viewpoint));
         if (cl[k].viewpoint->id == a.answer) a.answerLabel = int(k) + 1;
       }
-      const renderer::CameraPose pose{v.position.x(), v.position.y(), v.position.z(), a.heading, 0.0};
+      const renderer::CameraPose pose{v.position, a.heading, 0.0};
       a.snapshot = policy + "/" + rec.instrId + "_q" + std::to_string(q) + ".png";
       renderer::writeImage(joinPath(dir, a.snapshot), renderer::makeSnapshot(*r, mesh, pose, s, cands));
       ++out.written;

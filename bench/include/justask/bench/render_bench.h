@@ -31,10 +31,6 @@ std::shared_ptr<const scene::Scene> subdividedScene(const scene::Scene& base, si
 /// elevation 0. Deterministic from the seed.
 std::vector<renderer::CameraPose> roomPoses(const scene::Scene& house, size_t count, uint64_t seed);
 
-/// The 36 discretized views of one viewpoint in viewIndex order: heading (i % 12) * 30 deg,
-/// elevation (i / 12 - 1) * 30 deg.
-std::vector<renderer::CameraPose> panoramaPoses(double x, double y, double z);
-
 /// Runs the benchmark; a backend that cannot start is reported in the settings, not measured.
 BenchReport runRenderBench(const RenderBenchOptions& options);
 

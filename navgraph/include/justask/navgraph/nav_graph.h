@@ -2,7 +2,6 @@
 // Matterport3D navigation graphs (connectivity JSON), one scan per NavGraph.
 // World frame: z-up, metres. See docs/CONVENTIONS.md.
 
-#include <array>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -25,8 +24,9 @@ using Vec3 = Eigen::Vector3d;
 struct Viewpoint {
   std::string id;                 ///< `image_id`
   int index = 0;                  ///< position in the connectivity file
-  std::array<double, 16> pose{};  ///< row-major 4x4 camera-to-world transform
-  Vec3 position = Vec3::Zero();   ///< camera centre (pose[3], pose[7], pose[11]), metres
+  /// Camera-to-world transform (the file's 16 numbers are its rows, top to bottom).
+  Eigen::Matrix4d pose = Eigen::Matrix4d::Zero();
+  Vec3 position = Vec3::Zero();   ///< camera centre (the pose's translation column), metres
   double height = 0;              ///< camera height above the floor, metres
   bool hasHeight = false;         ///< whether the file gave `height`
   bool included = false;          ///< excluded viewpoints are not part of the graph

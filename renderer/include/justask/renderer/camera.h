@@ -4,8 +4,9 @@
 // (sin h cos e, cos h cos e, sin e). Images: row 0 at the top, pinhole projection with the
 // given vertical FOV and square pixels (horizontal FOV from the aspect ratio).
 
-#include <array>
 #include <string>
+
+#include <Eigen/Core>
 
 #include "justask/scene/scene.h"
 
@@ -13,9 +14,9 @@ namespace justask::renderer {
 
 /// Where the camera is and where it looks.
 struct CameraPose {
-  double x = 0, y = 0, z = 0;  ///< camera centre, metres
-  double heading = 0;          ///< radians, clockwise from +y
-  double elevation = 0;        ///< radians, up positive
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< camera centre, world frame, metres
+  double heading = 0;                                  ///< radians, clockwise from +y
+  double elevation = 0;                                ///< radians, up positive
 };
 
 /// How light reaches the image.
@@ -44,16 +45,17 @@ struct RenderSettings {
 
 /// Camera basis: forward, right and up unit vectors in the world frame.
 struct CameraBasis {
-  std::array<double, 3> forward, right, up;
+  Eigen::Vector3d forward = Eigen::Vector3d::Zero(), right = Eigen::Vector3d::Zero(), up = Eigen::Vector3d::Zero();
 };
 CameraBasis cameraBasis(double heading, double elevation);
 
 /// World-space direction (not normalised; forward component 1) through pixel position
 /// (px, py), in pixels from the top-left image corner (pixel centres at +0.5).
-std::array<double, 3> pixelRay(const CameraBasis& basis, const RenderSettings& s, double px, double py);
+Eigen::Vector3d pixelRay(const CameraBasis& basis, const RenderSettings& s, double px, double py);
 
-/// Column-major 4x4 OpenGL view and projection matrices for the pose and settings.
-std::array<float, 16> viewMatrix(const CameraPose& pose);
-std::array<float, 16> projectionMatrix(const RenderSettings& s);
+/// OpenGL view and projection matrices for the pose and settings (Eigen's column-major
+/// storage, so data() is what glUniformMatrix4fv takes with transpose = GL_FALSE).
+Eigen::Matrix4f viewMatrix(const CameraPose& pose);
+Eigen::Matrix4f projectionMatrix(const RenderSettings& s);
 
 }  // namespace justask::renderer

@@ -39,23 +39,25 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "justask/renderer/renderer.h"
 
 namespace justask::renderer {
 
-/// The 36 discretized views around (x, y, z) in viewIndex order: view i has heading
-/// (i % 12) * 30 deg and elevation (i / 12 - 1) * 30 deg (base heading 0 = world +y).
-std::vector<CameraPose> discretizedViewPoses(double x, double y, double z);
+/// The 36 discretized views around `centre` (world, metres) in viewIndex order: view i has
+/// heading (i % 12) * 30 deg and elevation (i / 12 - 1) * 30 deg (base heading 0 = world +y).
+std::vector<CameraPose> discretizedViewPoses(const Eigen::Vector3d& centre);
 /// Renders the 36 views (one renderMany call) with the given settings (default 640x480,
 /// vfov 60 deg). Frames in viewIndex order.
-std::vector<Frame> renderDiscretizedViews(Renderer& renderer, double x, double y, double z,
+std::vector<Frame> renderDiscretizedViews(Renderer& renderer, const Eigen::Vector3d& centre,
                                           const RenderSettings& settings);
 
 /// Cube-map faces, in this order (see the file comment for their orientation).
 enum class CubeFace { PosX = 0, NegX = 1, PosY = 2, NegY = 3, PosZ = 4, NegZ = 5 };
 
-/// The camera of one cube face at (x, y, z) (vfov 90 deg, square).
-CameraPose cubeFacePose(CubeFace face, double x, double y, double z);
+/// The camera of one cube face at `centre` (vfov 90 deg, square).
+CameraPose cubeFacePose(CubeFace face, const Eigen::Vector3d& centre);
 
 /// Six rendered faces. Each face frame is (size + 2 border) pixels square: the central
 /// size x size pixels are exactly the 90-degree face, the border extends it (for seamless
@@ -69,51 +71,50 @@ struct CubeMap {
   Frame face(CubeFace f) const;
 };
 
-/// Renders a cube map at (x, y, z). `settings` gives what to render (rgb / depth /
+/// Renders a cube map at `centre`. `settings` gives what to render (rgb / depth /
 /// semantic, shading, antialias, clip planes); its width, height and vfov are replaced.
 /// Depth is euclidean when settings.euclideanDepth is set.
-CubeMap renderCubeMap(Renderer& renderer, double x, double y, double z, int size, const RenderSettings& settings,
+CubeMap renderCubeMap(Renderer& renderer, const Eigen::Vector3d& centre, int size, const RenderSettings& settings,
                       int border = 1);
 
 /// The cube face a world direction falls on, and the direction's coordinates on it:
 /// nx = (dir . right) / (dir . forward), ny = (dir . up) / (dir . forward), both in [-1, 1]
 /// (face pixel x = (nx + 1) N / 2, y = (1 - ny) N / 2).
-CubeFace cubeFaceOf(const std::array<double, 3>& dir, double& nx, double& ny);
+CubeFace cubeFaceOf(const Eigen::Vector3d& dir, double& nx, double& ny);
 
 /// Bilinear RGB of the cube map in world direction `dir` (rgb 0..255, not rounded).
-std::array<float, 3> sampleCubeRgb(const CubeMap& cube, const std::array<double, 3>& dir);
+Eigen::Vector3f sampleCubeRgb(const CubeMap& cube, const Eigen::Vector3d& dir);
 /// Nearest-texel index into cube.faces[face] data for `dir` (for depth and labels).
-size_t nearestCubeTexel(const CubeMap& cube, const std::array<double, 3>& dir, int& face);
+size_t nearestCubeTexel(const CubeMap& cube, const Eigen::Vector3d& dir, int& face);
 
 /// Unit world direction through equirectangular pixel position (px, py) of a W x H image.
-std::array<double, 3> equirectDirection(int width, int height, double px, double py);
+Eigen::Vector3d equirectDirection(int width, int height, double px, double py);
 
 /// Equirectangular panorama resampled from a cube map: rgb bilinear, depth and labels
 /// nearest (whatever the cube map holds). Depth is euclidean only if the cube's is.
 Frame equirectFromCubeMap(const CubeMap& cube, int width, int height);
 
-/// Renders an equirectangular panorama (width x height, e.g. 2048 x 1024) at (x, y, z)
+/// Renders an equirectangular panorama (width x height, e.g. 2048 x 1024) at `centre`
 /// through a cube map of side `faceSize` (0 = width / 4). Depth is euclidean (metres).
-Frame renderEquirect(Renderer& renderer, double x, double y, double z, int width, int height,
+Frame renderEquirect(Renderer& renderer, const Eigen::Vector3d& centre, int width, int height,
                      const RenderSettings& settings, int faceSize = 0);
 
-/// Row-major 3x3 rotation of a row-major 4x4 connectivity pose.
-std::array<double, 9> poseRotation(const std::array<double, 16>& pose);
+/// The 3x3 rotation of a 4x4 connectivity pose (camera-to-world).
+Eigen::Matrix3d poseRotation(const Eigen::Matrix4d& pose);
 /// The pose rotation we propose for generated viewpoints: camera x = world -x, y = world -z
 /// (down), z = world -y, i.e. rows (-1 0 0), (0 0 -1), (0 -1 0). Makes Matterport's face
 /// semantics hold (0 up, 1 heading 0, 2 heading 90, 3 heading 180, 4 heading 270, 5 down).
-constexpr std::array<double, 9> kSkyboxCanonicalPose = {-1, 0, 0, 0, 0, -1, 0, -1, 0};
+Eigen::Matrix3d skyboxCanonicalRotation();
 
 /// MatterSim's GL cube face (GL_TEXTURE_CUBE_MAP_POSITIVE_X + value) of skybox image k.
 int skyboxGlFace(int k);
 /// Cube-map texture direction (not normalised) of GL face `glFace` (0 +X, 1 -X, 2 +Y,
 /// 3 -Y, 4 +Z, 5 -Z) at (sc, tc) in [-1, 1] (OpenGL spec table "selection of cube map
 /// images", inverted).
-std::array<double, 3> glCubeDirection(int glFace, double sc, double tc);
+Eigen::Vector3d glCubeDirection(int glFace, double sc, double tc);
 /// World direction (not normalised) that MatterSim shows at pixel position (px, py) of
 /// skybox face k (size N, rows top to bottom), for a pose rotation R: -R dirGL.
-std::array<double, 3> skyboxFaceDirection(int k, const std::array<double, 9>& rotation, int size, double px,
-                                          double py);
+Eigen::Vector3d skyboxFaceDirection(int k, const Eigen::Matrix3d& rotation, int size, double px, double py);
 
 /// The six Matterport skybox faces of one viewpoint.
 struct Skybox {
@@ -124,10 +125,10 @@ struct Skybox {
 
 /// Resamples skybox faces of side `size` from a cube map (bilinear RGB, nearest depth).
 /// Exact (up to float rounding) when the rotation is axis-aligned and cube.size == size.
-Skybox skyboxFromCubeMap(const CubeMap& cube, const std::array<double, 9>& rotation, int size);
+Skybox skyboxFromCubeMap(const CubeMap& cube, const Eigen::Matrix3d& rotation, int size);
 /// Renders the skybox of a viewpoint: camera centre = pose translation, faces of side
 /// `size` (Matterport: 1024). `settings` as for renderCubeMap (depth -> euclidean).
-Skybox renderSkybox(Renderer& renderer, const std::array<double, 16>& pose, int size, const RenderSettings& settings);
+Skybox renderSkybox(Renderer& renderer, const Eigen::Matrix4d& pose, int size, const RenderSettings& settings);
 /// The 3072 x 512 `_skybox_small` image: each face area-resized to `smallSize`, side by side.
 ImageRGB skyboxSmall(const Skybox& skybox, int smallSize = 512);
 /// The file names writeSkybox writes for `pano` (relative to the folder).
