@@ -36,17 +36,20 @@ train::TrainConfig applyOverrides(train::TrainConfig c, const TrainOverrides& o)
   nlohmann::json j = nlohmann::json::object();
   if (!o.policy.empty()) j["policy"] = o.policy;
   if (o.fineTuneCnn) j["fine_tune_cnn"] = true;
-  if (o.iterations >= 0) j["iterations"] = o.iterations;
-  if (o.batchSize >= 0) j["batch_size"] = o.batchSize;
-  if (o.evalEvery >= 0) j["eval_every"] = o.evalEvery;
-  if (o.evalEpisodes >= 0) j["eval_episodes"] = o.evalEpisodes;
-  if (o.threads >= 0) j["threads"] = o.threads;
-  if (o.hidden >= 0) j["model"] = {{"hidden", o.hidden}};
-  if (o.askReward > -1e299) j["ask_reward"] = o.askReward;
-  if (o.maxMinutes >= 0) j["max_minutes"] = o.maxMinutes;
-  if (o.mlWeight >= 0) j["ml_weight"] = o.mlWeight;
-  if (o.noise >= 0) j["noise"] = o.noise;
-  if (o.seed >= 0) j["seed"] = o.seed;
+  auto set = [&](const char* key, auto value, auto unset) {
+    if (value != unset) j[key] = value;
+  };
+  set("iterations", o.iterations, TrainOverrides::kUnset);
+  set("batch_size", o.batchSize, TrainOverrides::kUnset);
+  set("eval_every", o.evalEvery, TrainOverrides::kUnset);
+  set("eval_episodes", o.evalEpisodes, TrainOverrides::kUnset);
+  set("threads", o.threads, TrainOverrides::kUnset);
+  if (o.hidden != TrainOverrides::kUnset) j["model"] = {{"hidden", o.hidden}};
+  set("ask_reward", o.askReward, TrainOverrides::kUnsetNumber);
+  set("max_minutes", o.maxMinutes, TrainOverrides::kUnsetNumber);
+  set("ml_weight", o.mlWeight, TrainOverrides::kUnsetNumber);
+  set("noise", o.noise, TrainOverrides::kUnsetNumber);
+  set("seed", o.seed, std::numeric_limits<long long>::min());
   return train::TrainConfig::fromJson(j, c);
 }
 

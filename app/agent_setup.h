@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -19,12 +20,17 @@ using train::WorldOptions;
 void addWorldOptions(CLI::App* cmd, WorldOptions& o, bool pixels = true);
 
 /// Training flags that override the JSON config when given.
+/// Flags over the train config. Unset values are sentinels no user types, so that every
+/// value given (-1 included) reaches TrainConfig::fromJson and its range checks.
 struct TrainOverrides {
+  static constexpr int kUnset = std::numeric_limits<int>::min();
+  static constexpr double kUnsetNumber = -std::numeric_limits<double>::infinity();
   std::string policy;
-  int iterations = -1, batchSize = -1, evalEvery = -1, evalEpisodes = -1, threads = -1, hidden = -1;
-  double askReward = -1e300, maxMinutes = -1, mlWeight = -1, noise = -1;
+  int iterations = kUnset, batchSize = kUnset, evalEvery = kUnset, evalEpisodes = kUnset, threads = kUnset,
+      hidden = kUnset;
+  double askReward = kUnsetNumber, maxMinutes = kUnsetNumber, mlWeight = kUnsetNumber, noise = kUnsetNumber;
   bool fineTuneCnn = false;
-  long long seed = -1;
+  long long seed = std::numeric_limits<long long>::min();
 };
 void addTrainOverrides(CLI::App* cmd, TrainOverrides& o);
 train::TrainConfig applyOverrides(train::TrainConfig c, const TrainOverrides& o);

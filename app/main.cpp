@@ -1,7 +1,11 @@
 // justask: the command line. Each subcommand's handler throws justask::Error on bad input;
-// it is printed here as one line and the exit code is 1.
+// it is printed here as one line. Exit status: 0 done, 1 bad input (a file, a key, a value:
+// justask::Error), 2 bad usage (an unknown or missing flag), 3 an internal error (out of
+// memory, a library's exception: its first line only, never a backtrace).
 
 #include <iostream>
+#include <new>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -49,13 +53,17 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return app.exit(e) == 0 ? 0 : 2;  // --help exits 0
   } catch (const justask::Error& e) {
     std::cerr << "justask: error: " << e.what() << "\n";
     return 1;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "justask: internal error: out of memory\n";
+    return 3;
   } catch (const std::exception& e) {
-    std::cerr << "justask: internal error: " << e.what() << "\n";
-    return 2;
+    const std::string what = e.what();
+    std::cerr << "justask: internal error: " << what.substr(0, what.find('\n')) << "\n";
+    return 3;
   }
   return 0;
 }

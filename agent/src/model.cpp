@@ -4,6 +4,7 @@
 #include "justask/agent/encoder_backward.h"
 #include "justask/agent/fixed_context_attention.h"
 #include "justask/core/error.h"
+#include "justask/core/json_util.h"
 
 #include <algorithm>
 #include <cmath>
@@ -35,7 +36,7 @@ ModelConfig ModelConfig::fromJson(const nlohmann::json& j) {
     const std::string& k = it.key();
     const auto& v = it.value();
     auto integer = [&](int& dst, int lo) {
-      if (!v.is_number_integer() || v.get<int>() < lo) {
+      if (!isIntegerIn(v, lo, std::numeric_limits<int>::max())) {
         throw InvalidArgument("model config key '" + k + "': expected an integer >= " + std::to_string(lo) +
                               ", got " + v.dump());
       }

@@ -6,6 +6,7 @@
 #include <functional>
 
 #include "justask/core/error.h"
+#include "justask/core/file_util.h"
 #include "justask/core/json_util.h"
 
 namespace justask::agent {
@@ -47,6 +48,7 @@ void saveModuleFile(const std::string& path, torch::nn::Module& module, const nl
 nlohmann::json loadModuleFile(const std::string& path, const std::string& what,
                               const std::function<torch::nn::Module&(const nlohmann::json& meta)>& make) {
   if (!std::filesystem::exists(path)) throw IoError(what + " file not found: " + path);
+  requireRegularFile(path);
   nlohmann::json meta;
   try {
     torch::serialize::InputArchive ar;

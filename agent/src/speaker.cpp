@@ -4,6 +4,7 @@
 
 #include "justask/agent/model_io.h"
 #include "justask/core/error.h"
+#include "justask/core/json_util.h"
 
 namespace justask::agent {
 
@@ -19,7 +20,7 @@ SpeakerConfig SpeakerConfig::fromJson(const nlohmann::json& j) {
     const std::string& k = it.key();
     const auto& v = it.value();
     auto integer = [&](int& dst, int lo) {
-      if (!v.is_number_integer() || v.get<int>() < lo) {
+      if (!isIntegerIn(v, lo, std::numeric_limits<int>::max())) {
         throw InvalidArgument("speaker config key '" + k + "': expected an integer >= " + std::to_string(lo) + ", got " +
                               v.dump());
       }

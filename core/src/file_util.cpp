@@ -8,13 +8,34 @@
 #include <fstream>
 #include <sstream>
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "justask/core/error.h"
 
 namespace justask {
 
+namespace {
+
+/// What kind of non-regular file `st` is, for messages.
+const char* kindOf(const struct stat& st) {
+  if (S_ISDIR(st.st_mode)) return "a folder";
+  if (S_ISFIFO(st.st_mode)) return "a FIFO";
+  if (S_ISSOCK(st.st_mode)) return "a socket";
+  if (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)) return "a device";
+  return "not a regular file";
+}
+
+}  // namespace
+
+void requireRegularFile(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) throw IoError(path + ": cannot open for reading: " + std::strerror(errno));
+  if (!S_ISREG(st.st_mode)) throw IoError(path + ": is " + std::string(kindOf(st)) + ", expected a file");
+}
+
 std::string readFile(const std::string& path) {
+  requireRegularFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open for reading: " + std::strerror(errno));
   std::ostringstream ss;
@@ -25,8 +46,20 @@ std::string readFile(const std::string& path) {
 
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   namespace fs = std::filesystem;
-  const fs::path target(path_);
   std::error_code ec;
+  // Write through a symlink (the rename replaces its target, not the link); refuse what a
+  // rename would silently turn into a regular file.
+  for (int hops = 0; fs::is_symlink(fs::symlink_status(path_, ec)); ++hops) {
+    const fs::path link(path_);
+    const fs::path to = fs::read_symlink(link, ec);
+    if (ec || hops == 40) throw IoError(path_ + ": cannot resolve symlink" + (ec ? ": " + ec.message() : ""));
+    path_ = (to.is_absolute() ? to : link.parent_path() / to).lexically_normal().string();
+  }
+  struct stat st {};
+  if (::stat(path_.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    throw IoError(path_ + ": is " + std::string(kindOf(st)) + ", cannot write a file there");
+  }
+  const fs::path target(path_);
   if (target.has_parent_path()) {
     fs::create_directories(target.parent_path(), ec);
     if (ec) throw IoError(path_ + ": cannot create folder: " + ec.message());

@@ -553,8 +553,17 @@ void writeTsv(const FeatureStore& store, const std::string& path) {
 // -----------------------------------------------------------------------------------------
 // HDF5
 
+namespace {
+/// Bounds on what an HDF5 dataset may declare before it is read: floats per view (a CNN
+/// feature is at most a few thousand), and how much smaller than its values its stored
+/// (possibly compressed) bytes may be.
+constexpr hsize_t kMaxHdf5FeatureDim = hsize_t(1) << 20;
+constexpr hsize_t kMaxHdf5Compression = 64;
+}  // namespace
+
 FeatureStore readHdf5(const std::string& path) {
   QuietHdf5 quiet;
+  requireRegularFile(path);
   {
     std::FILE* probe = std::fopen(path.c_str(), "rb");
     if (!probe) throw IoError("cannot open " + path + ": " + std::strerror(errno));
@@ -596,6 +605,15 @@ FeatureStore readHdf5(const std::string& path) {
     H5Handle ftype(H5Dget_type(ds), H5Tclose);
     if (H5Tget_class(ftype.get()) != H5T_FLOAT)
       throw FormatError(path, where, "not a floating-point dataset");
+    // Declared sizes are checked before memory is taken: a small file may declare any shape.
+    if (dims[1] > kMaxHdf5FeatureDim)
+      throw FormatError(path, where, "shape " + shape + ": feature size over " + std::to_string(kMaxHdf5FeatureDim));
+    const hsize_t declared = dims[0] * dims[1] * H5Tget_size(ftype.get());
+    const hsize_t stored = H5Dget_storage_size(ds);
+    if (stored * kMaxHdf5Compression < declared)
+      throw FormatError(path, where,
+                        "shape " + shape + " declares " + std::to_string(declared) + " bytes but the file holds " +
+                            std::to_string(stored));
 
     ViewpointFeatures vf;
     std::string scan, viewpoint;

@@ -298,7 +298,9 @@ ExtractorOptions modelExtractorOptions(const std::string& model) {
     if (!p.is_object()) throw FormatError(sidecar, "preprocess", "expected an object");
     auto integer = [&](const char* key, int& v) {
       if (!p.contains(key)) return;
-      if (!p[key].is_number_integer()) throw FormatError(sidecar, std::string("preprocess.") + key, "expected an integer");
+      if (!isIntegerIn(p[key], 0, 1 << 16)) {
+        throw FormatError(sidecar, std::string("preprocess.") + key, "expected an integer in [0, 65536], got " + p[key].dump());
+      }
       v = p[key].get<int>();
     };
     integer("resize", o.pre.resize);

@@ -139,12 +139,16 @@ WalkGraph buildWalkGraph(const BuildContext& c) {
   WalkGraph g;
   if (b.empty()) return g;
   const double cell = c.o.cell;
-  const int nx = std::max(1, int(std::ceil((double(b.max.x()) - b.min.x()) / cell)));
-  const int ny = std::max(1, int(std::ceil((double(b.max.y()) - b.min.y()) / cell)));
-  if (size_t(nx) * size_t(ny) > kMaxColumns) {
+  // Counted in double before any conversion: a 1e10 m mesh must not wrap past the check.
+  const double fx = std::max(1.0, std::ceil((double(b.max.x()) - b.min.x()) / cell));
+  const double fy = std::max(1.0, std::ceil((double(b.max.y()) - b.min.y()) / cell));
+  if (!(fx * fy <= double(kMaxColumns))) {
+    char dims[96];
+    std::snprintf(dims, sizeof dims, "%.0f x %.0f cells", fx, fy);
     throw InvalidArgument("navgraph build: scene '" + s.name + "' is too large for a " + std::to_string(cell) +
-                          " m grid (" + std::to_string(nx) + " x " + std::to_string(ny) + " cells)");
+                          " m grid (" + dims + ", at most " + std::to_string(kMaxColumns) + ")");
   }
+  const int nx = int(fx), ny = int(fy);
   const float topZ = b.max.z() + 1.0f;
   const size_t columns = size_t(nx) * size_t(ny);
   std::vector<std::vector<WalkNode>> perColumn(columns);
@@ -691,6 +695,11 @@ GraphBuildResult buildNavGraph(const RayCaster& rays, const scene::Robot& robot,
   if (o.repair) r.repairViewpoints = repair(c, g, d);
   if (o.maxStranded > 0) r.strandedViewpoints = dropStranded(d, o.maxStranded);
   const int n = int(d.node.size());
+  if (n == 0) {
+    throw InvalidArgument("navgraph build: scene '" + rays.scene().name + "' has no floor the robot '" + robot.name +
+                          "' can stand on (" + std::to_string(r.walkableCells) +
+                          " walkable cells): no viewpoints, no graph written");
+  }
   for (const auto& a : d.adj) r.candidateEdges += int(a.size());
   r.candidateEdges /= 2;
   std::vector<Vec3f> cams(static_cast<size_t>(n));

@@ -119,7 +119,9 @@ std::shared_ptr<const NavGraph> NavGraph::parse(const std::string& scan, const s
   if (root.empty()) throw FormatError(source, "top level", "no viewpoints");
   const size_t n = root.size();
   std::vector<Viewpoint> vps(n);
-  std::vector<uint8_t> unobstructed(n * n), visible(n * n);
+  // The n x n matrices grow row by row as rows validate: memory follows what the file holds,
+  // never what its length claims (60,000 empty objects must not take 7 GB before the error).
+  std::vector<uint8_t> unobstructed, visible;
   for (size_t i = 0; i < n; ++i) {
     const json& vp = root[i];
     if (!vp.is_object()) {
@@ -179,9 +181,9 @@ std::shared_ptr<const NavGraph> NavGraph::parse(const std::string& scan, const s
       v.hasHeight = true;
     }
     auto u = readBoolArray(vp, "unobstructed", n, i, v.id, source, true);
-    std::copy(u.begin(), u.end(), unobstructed.begin() + std::ptrdiff_t(i * n));
+    unobstructed.insert(unobstructed.end(), u.begin(), u.end());
     auto vis = readBoolArray(vp, "visible", n, i, v.id, source, false);
-    std::copy(vis.begin(), vis.end(), visible.begin() + std::ptrdiff_t(i * n));
+    visible.insert(visible.end(), vis.begin(), vis.end());
   }
   // Duplicate ids.
   std::unordered_map<std::string_view, size_t> seen;

@@ -2,10 +2,12 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 
 #include "justask/core/error.h"
+#include "justask/core/json_util.h"
 #include "justask/navgraph/simulator.h"
 
 namespace justask::navgraph {
@@ -120,8 +122,8 @@ size_t runSimScript(std::shared_ptr<const NavGraphSet> graphs, std::istream& scr
       if (!a.is_object()) throw FormatError(source, at, "expected an object");
       int index = 0;
       if (auto it = a.find("index"); it != a.end()) {
-        if (!it->is_number_integer()) {
-          throw FormatError(source, at, std::string("key 'index': expected an integer, got ") + it->type_name());
+        if (!isIntegerIn(*it, std::numeric_limits<int>::min(), std::numeric_limits<int>::max())) {
+          throw FormatError(source, at, "key 'index': expected an integer, got " + it->dump());
         }
         index = it->get<int>();
       }

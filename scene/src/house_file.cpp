@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "justask/core/error.h"
+#include "justask/core/file_util.h"
 #include "justask/scene/mpcat40.h"
 
 namespace justask::scene {
@@ -86,6 +87,7 @@ int HouseFile::mpcat40OfMappingIndex(int mappingIndex) const {
 }
 
 HouseFile parseHouseFile(const std::string& path) {
+  requireRegularFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open for reading: " + std::strerror(errno));
 

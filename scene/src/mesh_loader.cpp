@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 #include <unordered_map>
@@ -15,6 +16,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "justask/core/error.h"
+#include "justask/core/file_util.h"
+#include "justask/core/json_util.h"
 #include "justask/scene/house_file.h"
 #include "justask/scene/mesh_io.h"
 #include "justask/scene/semantic_json.h"
@@ -354,6 +357,82 @@ void applyPlyLabels(const std::string& path, const detail::PlyFaceLabels& labels
   }
 }
 
+/// Deepest node chain a glTF may have (assimp's importer recurses once per level).
+constexpr size_t kMaxGltfNodeDepth = 256;
+
+/// Checks a glTF's node tree before assimp walks it: child indices in range, no node reached
+/// twice (a cycle or a shared child), depth at most kMaxGltfNodeDepth. Reads the JSON chunk
+/// of a .glb (the binary buffers are not touched).
+void checkGltfNodeTree(const std::string& path, bool binary) {
+  std::string text;
+  if (binary) {  // 12-byte header, then chunk 0: length, type "JSON", the JSON text
+    requireRegularFile(path);
+    std::ifstream in(path, std::ios::binary);
+    char head[20] = {};
+    in.read(head, 20);
+    auto u32 = [&](size_t at) {
+      uint32_t v = 0;
+      for (int b = 3; b >= 0; --b) v = (v << 8) | uint8_t(head[at + size_t(b)]);
+      return v;
+    };
+    if (in.gcount() < 20 || std::string(head, 4) != "glTF") throw FormatError(path, "header", "not a GLB file (no 'glTF' magic)");
+    const uintmax_t size = fs::file_size(path);
+    const uint32_t jsonLength = u32(12);
+    if (u32(16) != 0x4E4F534Au || jsonLength > size - 20) {
+      throw FormatError(path, "chunk 0", "expected a JSON chunk of at most " + std::to_string(size - 20) +
+                                             " bytes, got " + std::to_string(jsonLength));
+    }
+    text.resize(jsonLength);
+    in.read(text.data(), std::streamsize(jsonLength));
+    if (size_t(in.gcount()) != jsonLength) throw FormatError(path, "chunk 0", "unexpected end of file");
+  } else {
+    text = readFile(path);
+  }
+  const nlohmann::json j = parseJson(text, path);
+  if (!j.is_object() || !j.contains("nodes")) return;  // assimp reports what else is wrong
+  const nlohmann::json& nodes = j["nodes"];
+  if (!nodes.is_array()) throw FormatError(path, "nodes", "expected an array");
+  const size_t n = nodes.size();
+  std::vector<size_t> depth(n, 0);  // 0 = not reached yet
+  std::vector<size_t> stack;
+  std::vector<bool> isChild(n, false);
+  for (size_t i = 0; i < n; ++i) {
+    if (!nodes[i].is_object() || !nodes[i].contains("children")) continue;
+    const nlohmann::json& c = nodes[i]["children"];
+    if (!c.is_array()) throw FormatError(path, "nodes[" + std::to_string(i) + "].children", "expected an array");
+    for (const auto& k : c) {
+      if (!isIntegerIn(k, 0, int64_t(n) - 1)) {
+        throw FormatError(path, "nodes[" + std::to_string(i) + "].children",
+                          "child " + k.dump() + " is not a node index (0 to " + std::to_string(n - 1) + ")");
+      }
+      isChild[k.get<size_t>()] = true;
+    }
+  }
+  for (size_t root = 0; root < n; ++root) {
+    if (isChild[root]) continue;
+    depth[root] = 1;
+    stack.assign(1, root);
+    while (!stack.empty()) {
+      const size_t i = stack.back();
+      stack.pop_back();
+      if (!nodes[i].is_object() || !nodes[i].contains("children")) continue;
+      for (const auto& k : nodes[i]["children"]) {
+        const size_t c = k.get<size_t>();
+        if (depth[c] != 0) throw FormatError(path, "nodes[" + std::to_string(c) + "]", "node reached twice in the node tree");
+        depth[c] = depth[i] + 1;
+        if (depth[c] > kMaxGltfNodeDepth) {
+          throw FormatError(path, "nodes[" + std::to_string(c) + "]",
+                            "node tree deeper than " + std::to_string(kMaxGltfNodeDepth) + " levels");
+        }
+        stack.push_back(c);
+      }
+    }
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (depth[i] == 0) throw FormatError(path, "nodes[" + std::to_string(i) + "]", "node in a cycle of the node tree");
+  }
+}
+
 }  // namespace
 
 const std::vector<std::string>& supportedMeshExtensions() {
@@ -376,6 +455,12 @@ std::shared_ptr<const Scene> loadScene(const std::string& path, const LoadOption
   auto scene = std::make_shared<Scene>();
   scene->name = fsPath.stem().string();
   scene->source = path;
+
+  // Our own readers go first over what assimp trusts: a PLY's counts and indices, a glTF's
+  // node tree (assimp recurses into it).
+  detail::PlyFaceLabels plyLabels;
+  if (ext == ".ply") plyLabels = detail::readPlyFaceLabels(path);
+  if (ext == ".glb" || ext == ".gltf") checkGltfNodeTree(path, ext == ".glb");
 
   {
     Assimp::Importer importer;
@@ -414,10 +499,7 @@ std::shared_ptr<const Scene> loadScene(const std::string& path, const LoadOption
     std::unique_ptr<HouseFile> house;
     if (!housePath.empty()) house = std::make_unique<HouseFile>(parseHouseFile(housePath));
 
-    if (ext == ".ply") {
-      const detail::PlyFaceLabels labels = detail::readPlyFaceLabels(path);
-      if (labels.hasLabels()) applyPlyLabels(path, labels, house.get(), flat.triangleMesh(), *scene);
-    }
+    if (plyLabels.hasLabels()) applyPlyLabels(path, plyLabels, house.get(), flat.triangleMesh(), *scene);
     if (house) {
       scene->levels = std::move(house->levels);
       scene->rooms = std::move(house->rooms);

@@ -3,15 +3,19 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
 
 #include "justask/core/error.h"
+#include "justask/core/file_util.h"
 
 namespace justask::scene::detail {
 
 namespace {
+
+constexpr double kMaxFaceVertices = 1024;
 
 enum class PlyType { Int8, UInt8, Int16, UInt16, Int32, UInt32, Float32, Float64 };
 enum class PlyFormat { Ascii, BinaryLittleEndian, BinaryBigEndian };
@@ -194,6 +198,7 @@ size_t PlyFaceLabels::triangleCount() const {
 }
 
 PlyFaceLabels readPlyFaceLabels(const std::string& path) {
+  requireRegularFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open for reading: " + std::strerror(errno));
 
@@ -288,8 +293,29 @@ PlyFaceLabels readPlyFaceLabels(const std::string& path) {
     if (!prop.isList && prop.name == "segment_id") segProp = int(p);
     if (!prop.isList && prop.name == "category_id") catProp = int(p);
   }
-  if (matProp < 0 && segProp < 0 && catProp < 0) return out;
   if (listProp < 0) throw FormatError(path, "header", "face element has no 'vertex_indices' list property");
+  // Declared counts against the bytes there are, before anything is allocated: a face takes
+  // at least 4 bytes in binary (count + 3 one-byte indices) and 6 characters in ASCII.
+  {
+    std::error_code ec;
+    const uintmax_t fileSize = std::filesystem::file_size(path, ec);
+    const size_t minFaceBytes = format == PlyFormat::Ascii ? 6 : 4;
+    if (!ec && face->count > fileSize / minFaceBytes) {
+      throw FormatError(path, "header", "element 'face' declares " + std::to_string(face->count) +
+                                            " faces, more than a file of " + std::to_string(fileSize) +
+                                            " bytes can hold");
+    }
+    size_t minVertexBytes = 0;
+    for (const auto& el : elements) {
+      if (el.name != "vertex") continue;
+      for (const auto& p : el.properties) minVertexBytes += format == PlyFormat::Ascii ? 2 : typeSize(p.type);
+    }
+    if (!ec && minVertexBytes > 0 && out.vertexCount > fileSize / minVertexBytes) {
+      throw FormatError(path, "header", "element 'vertex' declares " + std::to_string(out.vertexCount) +
+                                            " vertices, more than a file of " + std::to_string(fileSize) +
+                                            " bytes can hold");
+    }
+  }
 
   // --- body: skip the elements before the faces, then read the face list ---
   const bool bigEndian = format == PlyFormat::BinaryBigEndian;
@@ -345,15 +371,27 @@ PlyFaceLabels readPlyFaceLabels(const std::string& path) {
       bool ok = true;
       if (prop.isList) {
         ok = format == PlyFormat::Ascii ? readAscii(in, v) : readBinary(reader, prop.countType, bigEndian, v);
-        if (ok && (v < 0 || v > 1e6)) {
-          throw FormatError(path, "face " + std::to_string(i), "bad vertex count " + std::to_string(v));
+        const bool indices = int(p) == listProp;
+        // The checks assimp's PLY reader and triangulation trust: 3 to kMaxFaceVertices
+        // vertices per face, every index a vertex of the file.
+        if (ok && (v < 0 || v > 1e6 || (indices && (v < 3 || v > kMaxFaceVertices)))) {
+          throw FormatError(path, "face " + std::to_string(i),
+                            "bad vertex count " + std::to_string(v) + " (faces have 3 to " +
+                                std::to_string(kMaxFaceVertices) + " vertices)");
         }
         const size_t n = ok ? size_t(v) : 0;
-        if (int(p) == listProp) out.faceVertexCounts[i] = uint32_t(n);
-        if (format == PlyFormat::Ascii) {
-          for (size_t k = 0; ok && k < n; ++k) ok = readAscii(in, v);
-        } else if (ok) {
-          ok = reader.skip(n * typeSize(prop.type));
+        if (indices) out.faceVertexCounts[i] = uint32_t(n);
+        for (size_t k = 0; ok && k < n; ++k) {
+          if (!indices && format != PlyFormat::Ascii) {
+            ok = reader.skip((n - k) * typeSize(prop.type));
+            break;
+          }
+          ok = format == PlyFormat::Ascii ? readAscii(in, v) : readBinary(reader, prop.type, bigEndian, v);
+          if (ok && indices && !(v >= 0 && v < double(out.vertexCount) && v == std::floor(v))) {
+            throw FormatError(path, "face " + std::to_string(i),
+                              "vertex index " + std::to_string(v) + " is not one of the " +
+                                  std::to_string(out.vertexCount) + " vertices");
+          }
         }
       } else {
         ok = format == PlyFormat::Ascii ? readAscii(in, v) : readBinary(reader, prop.type, bigEndian, v);

@@ -27,10 +27,11 @@ struct PlyFaceLabels {
   size_t triangleCount() const;
 };
 
-/// Reads the header and, when the face element has a label property, the face list of a PLY
-/// file. Without label properties only the header is read (the vectors stay empty).
-/// Throws IoError when the file cannot be read and FormatError (naming the file and the
-/// header line or face) when it is malformed.
+/// Reads the header and the face list of a PLY file (the label vectors stay empty without
+/// label properties). It also validates what assimp would trust, so the mesh loader runs it
+/// first: element counts that the file's size can hold, faces of 3 to 1024 vertices, vertex
+/// indices in range. Throws IoError when the file cannot be read and FormatError (naming the
+/// file and the header line or face) when it is malformed.
 PlyFaceLabels readPlyFaceLabels(const std::string& path);
 
 }  // namespace justask::scene::detail

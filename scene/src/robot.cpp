@@ -150,6 +150,10 @@ std::vector<std::map<std::string, std::string>> findElements(const std::string& 
   return found;
 }
 
+/// Largest robot size accepted, metres (radius, body, camera height, step).
+constexpr double kMaxRobotMetres = 100.0;
+const std::string kMaxText = "100 m";
+
 double parseNumber(const std::string& source, const std::string& key, const std::string& text) {
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
@@ -177,7 +181,9 @@ void readJustaskElement(const std::string& xml, const std::string& source, Robot
       }
       robot.vfov = v;
     } else if (key == "max_step") {
-      if (v < 0) throw FormatError(source, where, "expected a step height >= 0 metres, got '" + text + "'");
+      if (v < 0 || v > kMaxRobotMetres) {
+        throw FormatError(source, where, "expected a step height in [0, 100] metres, got '" + text + "'");
+      }
       robot.maxStep = v;
     } else {
       throw FormatError(source, where, "unknown attribute (expected camera_width, camera_height, vfov, max_step)");
@@ -215,6 +221,12 @@ Robot parseRobotUrdf(const std::string& urdfText, const std::string& source) {
   if (!(cylinder->radius > 0) || !(cylinder->length > 0)) {
     throw FormatError(source, "link 'base_link' collision cylinder", "radius and length must be positive");
   }
+  // Finite is not enough: a 1e38 m robot overflows the clearance geometry (Embree asserts).
+  if (cylinder->radius > kMaxRobotMetres || cylinder->length > kMaxRobotMetres) {
+    throw FormatError(source, "link 'base_link' collision cylinder",
+                      "radius " + std::to_string(cylinder->radius) + " m and length " +
+                          std::to_string(cylinder->length) + " m must be at most " + kMaxText);
+  }
   const Frame baseFrame = linkFrame(*base);
   const Frame body = compose(baseFrame, collision->origin);
   urdf::Vector3 zAxis;
@@ -226,8 +238,9 @@ Robot parseRobotUrdf(const std::string& urdfText, const std::string& source) {
   }
   robot.baseRadius = cylinder->radius;
   robot.bodyHeight = body.p.z + cylinder->length / 2;
-  if (!(robot.bodyHeight > 0)) {
-    throw FormatError(source, "link 'base_link' collision cylinder", "its top is not above the floor");
+  if (!(robot.bodyHeight > 0 && robot.bodyHeight <= kMaxRobotMetres)) {
+    throw FormatError(source, "link 'base_link' collision cylinder",
+                      "its top must be above the floor and at most " + kMaxText + " up");
   }
 
   const urdf::LinkConstSharedPtr camera = model->getLink("camera_link");
@@ -235,9 +248,9 @@ Robot parseRobotUrdf(const std::string& urdfText, const std::string& source) {
     throw FormatError(source, "link 'camera_link'", "missing (its joint origin gives the camera height above the floor)");
   }
   robot.cameraHeight = linkFrame(*camera).p.z;
-  if (!(robot.cameraHeight > 0)) {
-    throw FormatError(source, "link 'camera_link'", "the camera is not above the floor (z = " +
-                                                         std::to_string(robot.cameraHeight) + ")");
+  if (!(robot.cameraHeight > 0 && robot.cameraHeight <= kMaxRobotMetres)) {
+    throw FormatError(source, "link 'camera_link'", "the camera must be above the floor and at most " + kMaxText +
+                                                         " up (z = " + std::to_string(robot.cameraHeight) + ")");
   }
 
   readJustaskElement(urdfText, source, robot);

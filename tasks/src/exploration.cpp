@@ -144,7 +144,7 @@ std::vector<InteractionRecord> parseInteractionLog(const std::string& text, cons
         if (!qs[k].is_object()) throw FormatError(source, qw, "expected an object");
         InteractionQuestion q;
         const json& step = need(qs[k], "step", source, qw);
-        if (!step.is_number_integer() || step.get<int>() < 0 || step.get<size_t>() >= r.states.size()) {
+        if (!isIntegerIn(step, 0, int64_t(r.states.size()) - 1)) {
           throw FormatError(source, qw, "key 'step': expected an index into 'states', got " + step.dump());
         }
         q.step = step.get<int>();

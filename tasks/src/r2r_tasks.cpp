@@ -101,6 +101,11 @@ TaskSet TaskSet::parse(const std::string& text, const std::string& source, const
                                                t.path[k] + "' is excluded from the graph of scan '" + t.scan + "'");
         }
       }
+      // A goal the start cannot reach would score as a null distance: refuse it here.
+      if (!std::isfinite(g.distance(g.find(t.path.front()), g.find(t.path.back())))) {
+        throw FormatError(source, where, "key 'path': the goal '" + t.path.back() + "' cannot be reached from the start '" +
+                                             t.path.front() + "' in the graph of scan '" + t.scan + "'");
+      }
     }
     if (!pathIds.insert(t.pathId).second) {
       throw FormatError(source, where, "duplicate path_id " + t.pathId);

@@ -256,6 +256,14 @@ TEST_F(Cli, SimBadActionIndexIsOutOfRange) {
   const std::string line = expectOneErrorLine(r);
   EXPECT_NE(line.find("out of range"), std::string::npos) << line;
   EXPECT_NE(line.find("line 1"), std::string::npos) << line;
+  // 2^32 does not wrap to index 0 (which would be a valid "stay").
+  const std::string wrap = script(
+      "wrap_action.jsonl",
+      R"({"mode":"discrete","scan":"tiny","viewpoint":"a","heading":0,"elevation":0,)"
+      R"("actions":[{"index":4294967296,"heading":0,"elevation":0}]})"
+      "\n");
+  const std::string wline = expectOneErrorLine(run({"sim", "--graphs", graphs_.string(), "--script", wrap}));
+  EXPECT_NE(wline.find("line 1, action 0: key 'index': expected an integer, got 4294967296"), std::string::npos) << wline;
 }
 
 TEST_F(Cli, SimMissingScriptFileIsNamed) {
@@ -555,6 +563,16 @@ TEST_F(Cli, NoSubcommandFails) {
   EXPECT_NE(r.code, 0) << r.describe();
 }
 
+TEST_F(Cli, ExitStatusSaysBadUsageFromBadInput) {
+  // 2: bad usage (unknown flag, missing required flag); 1: bad input; 0: --help.
+  EXPECT_EQ(run({"sim", "--graphs", graphs_.string(), "--no-such-flag"}).code, 2);
+  EXPECT_EQ(run({"sim"}).code, 2);
+  EXPECT_EQ(run({"frobnicate"}).code, 2);
+  EXPECT_EQ(run({"sim", "--help"}).code, 0);
+  const RunResult bad = run({"sim", "--graphs", (dir_ / "missing").string(), "--script", (dir_ / "s.jsonl").string()});
+  EXPECT_EQ(bad.code, 1) << bad.describe();
+}
+
 TEST_F(Cli, AgentTrainEvalExperimentAndReport) {
   const std::string vocab = (dir_ / "vocab.txt").string();
   RunResult r = run({"vocab", "--tasks", tasks_.string(), "--min-count", "1", "--out", vocab});
@@ -648,6 +666,11 @@ TEST_F(Cli, AgentEndToEndOptionErrorsAreNamed) {
   EXPECT_NE(line.find("--cnn m.onnx needs --pixels"), std::string::npos) << line;
   line = with({"--fine-tune-cnn"});
   EXPECT_NE(line.find("fine_tune_cnn"), std::string::npos) << line;
+  // A value given is checked even where it equals an old "unset" marker (-1 trained forever).
+  line = with({"--iterations", "-1"});
+  EXPECT_NE(line.find("'iterations': expected an integer >= 0, got -1"), std::string::npos) << line;
+  line = with({"--batch", "100000000"});
+  EXPECT_NE(line.find("'batch_size': expected an integer in [1, 4096]"), std::string::npos) << line;
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
@@ -72,6 +73,60 @@ TEST(FileUtil, ReadFileMissingThrowsIoErrorNamingPath) {
   } catch (const justask::IoError& e) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
   }
+}
+
+// The IoError message of `f`, or "" when it does not throw one.
+template <typename F>
+std::string ioErrorOf(F f) {
+  try {
+    f();
+  } catch (const justask::IoError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(FileUtil, ReadFileRefusesFoldersFifosAndDevicesWithoutBlocking) {
+  const fs::path dir = freshTempDir();
+  const std::string folder = (dir / "graph.json").string();
+  fs::create_directories(folder);
+  EXPECT_EQ(ioErrorOf([&] { justask::readFile(folder); }), folder + ": is a folder, expected a file");
+  const std::string fifo = (dir / "pipe.json").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  // Opening a FIFO for reading would block until a writer comes: refused before opening.
+  EXPECT_EQ(ioErrorOf([&] { justask::readFile(fifo); }), fifo + ": is a FIFO, expected a file");
+  EXPECT_EQ(ioErrorOf([&] { justask::requireRegularFile("/dev/zero"); }), "/dev/zero: is a device, expected a file");
+  // A symlink to a regular file is a file.
+  writePlain(dir / "real.txt", "abc");
+  fs::create_symlink(dir / "real.txt", dir / "link.txt");
+  EXPECT_EQ(justask::readFile((dir / "link.txt").string()), "abc");
+}
+
+TEST(FileUtil, AtomicWriteThroughASymlinkKeepsTheLinkAndRefusesDevices) {
+  const fs::path dir = freshTempDir();
+  fs::create_directories(dir / "big_disk");
+  writePlain(dir / "big_disk" / "features.tsv", "old");
+  fs::create_symlink(dir / "big_disk" / "features.tsv", dir / "features.tsv");
+  justask::writeFileAtomic((dir / "features.tsv").string(), "new");
+  EXPECT_TRUE(fs::is_symlink(dir / "features.tsv"));
+  EXPECT_EQ(justask::readFile((dir / "big_disk" / "features.tsv").string()), "new");
+  EXPECT_TRUE(tmpLeftovers(dir).empty());
+  EXPECT_TRUE(tmpLeftovers(dir / "big_disk").empty());
+  // A dangling link: the file is created where it points.
+  fs::create_symlink(dir / "big_disk" / "later.tsv", dir / "later.tsv");
+  justask::writeFileAtomic((dir / "later.tsv").string(), "x");
+  EXPECT_TRUE(fs::is_symlink(dir / "later.tsv"));
+  EXPECT_EQ(justask::readFile((dir / "big_disk" / "later.tsv").string()), "x");
+  // A device node, a FIFO or a folder at the output path is never replaced by a file.
+  EXPECT_EQ(ioErrorOf([&] { justask::writeFileAtomic("/dev/null", "x"); }), "/dev/null: is a device, cannot write a file there");
+  const std::string fifo = (dir / "out.fifo").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_EQ(ioErrorOf([&] { justask::writeFileAtomic(fifo, "x"); }), fifo + ": is a FIFO, cannot write a file there");
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  fs::create_directories(dir / "out_dir");
+  EXPECT_NE(ioErrorOf([&] { justask::writeFileAtomic((dir / "out_dir").string(), "x"); }).find("is a folder"),
+            std::string::npos);
+  EXPECT_TRUE(fs::is_directory(dir / "out_dir"));
 }
 
 TEST(FileUtil, IoErrorIsAJustaskError) {

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cstdint>
+
+#include "justask/core/json_util.h"
 #include "justask/core/string_util.h"
 
 namespace justask {
@@ -38,3 +41,17 @@ TEST(JoinList, PutsTheSeparatorBetweenItemsOnly) {
 
 }  // namespace
 }  // namespace justask
+
+TEST(JsonUtil, IsIntegerInComparesBeforeNarrowing) {
+  using nlohmann::json;
+  EXPECT_TRUE(justask::isIntegerIn(json(5), 0, 10));
+  EXPECT_TRUE(justask::isIntegerIn(json(-3), -3, 0));
+  EXPECT_FALSE(justask::isIntegerIn(json(-4), -3, 0));
+  EXPECT_FALSE(justask::isIntegerIn(json(4294967296LL), 0, 2147483647));          // 2^32 is not 0
+  EXPECT_FALSE(justask::isIntegerIn(json(18446744073709551615ULL), -1, 2147483647));  // 2^64 - 1 is not -1
+  EXPECT_FALSE(justask::isIntegerIn(json(18446744073709551615ULL), 0, INT64_MAX));  // over int64
+  EXPECT_FALSE(justask::isIntegerIn(json(1.0), 0, 10));
+  EXPECT_FALSE(justask::isIntegerIn(json("3"), 0, 10));
+  EXPECT_FALSE(justask::isIntegerIn(json(3u), 4, 10));
+  EXPECT_FALSE(justask::isIntegerIn(json(0u), -5, -1));
+}

@@ -297,6 +297,36 @@ TEST(FeatureStore, Hdf5WrongShapeNamesTheDataset) {
   EXPECT_EQ(h.get("s", "a")[143], 0.5f);
 }
 
+TEST(FeatureStore, Hdf5DeclaredShapesAreCheckedBeforeMemoryIsTaken) {
+  if (!havePython("h5py; import numpy"))
+    GTEST_SKIP() << "h5py not available to /usr/bin/python3: declared-shape HDF5 test skipped";
+  const std::string dir = freshDir("fs_h5_declared");
+  const std::string py = dir + "/make.py";
+  // Datasets declared but never written: a file of a few KB claiming 9.6 GB of values.
+  writeFileAtomic(py,
+                  "import sys, h5py\n"
+                  "with h5py.File(sys.argv[1], 'w') as f:\n"
+                  "    f.create_dataset('s_a', (36, 2**26), 'f4')\n"
+                  "with h5py.File(sys.argv[2], 'w') as f:\n"
+                  "    f.create_dataset('s_a', (36, 2**21), 'f4')\n");
+  ASSERT_EQ(std::system(("/usr/bin/python3 '" + py + "' '" + dir + "/big.h5' '" + dir + "/wide.h5'").c_str()), 0);
+  ASSERT_LT(std::filesystem::file_size(dir + "/big.h5"), 100000u);
+  std::string msg = messageOf<FormatError>([&] { readHdf5(dir + "/wide.h5"); });
+  EXPECT_NE(msg.find("wide.h5: dataset 's_a': shape (36, 2097152): feature size over 1048576"), std::string::npos) << msg;
+  msg = messageOf<FormatError>([&] { readHdf5(dir + "/big.h5"); });
+  EXPECT_NE(msg.find("shape (36, 67108864): feature size over"), std::string::npos) << msg;
+  // Under the cap but never written: the stored bytes are checked against the declared ones.
+  writeFileAtomic(py,
+                  "import sys, h5py\n"
+                  "with h5py.File(sys.argv[1], 'w') as f:\n"
+                  "    f.create_dataset('s_a', (36, 2**20), 'f4')\n");
+  ASSERT_EQ(std::system(("/usr/bin/python3 '" + py + "' '" + dir + "/empty.h5'").c_str()), 0);
+  msg = messageOf<FormatError>([&] { readHdf5(dir + "/empty.h5"); });
+  EXPECT_NE(msg.find("dataset 's_a': shape (36, 1048576) declares 150994944 bytes but the file holds 0"),
+            std::string::npos)
+      << msg;
+}
+
 TEST(FeatureStore, Hdf5FileLooksRightToH5py) {
   if (!havePython("h5py"))
     GTEST_SKIP() << "h5py not available to /usr/bin/python3: h5py layout check skipped";

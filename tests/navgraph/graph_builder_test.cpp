@@ -206,13 +206,21 @@ TEST(GraphBuilder, BadOptionsAndEmptyScene) {
   scene::Robot bad;
   bad.baseRadius = -1;
   EXPECT_THROW(buildNavGraph(twoRooms(), bad, o, "x"), InvalidArgument);
-  // A scene without walkable floor gives an empty graph.
+  // A scene without walkable floor is an error, not an empty graph written with exit 0.
   Scene s;
   MeshBuilder mb(s);
   addAabb(mb, 0, 0, 0, 0.2f, 0.2f, 3, {kWall, -1, -1});
-  const GraphBuildResult r = buildNavGraph(finish(s, "pole"), robot, o, "pole");
-  EXPECT_EQ(r.graph->size(), 0);
-  EXPECT_EQ(r.graph->toJson(), "[]");
+  EXPECT_EQ(justask::testing::messageOf<InvalidArgument>([&] { buildNavGraph(finish(s, "pole"), robot, o, "pole"); }),
+            "navgraph build: scene 'pole' has no floor the robot 'default' can stand on (0 walkable cells): no "
+            "viewpoints, no graph written");
+  // A 1e10 m mesh: the cell count is checked before it is converted (it wrapped past the check).
+  Scene huge;
+  MeshBuilder hb(huge);
+  addAabb(hb, 0, 0, 0, 1e10f, 1e10f, 0.1f, {kFloor, -1, -1});
+  const std::string m =
+      justask::testing::messageOf<InvalidArgument>([&] { buildNavGraph(finish(huge, "huge"), robot, o, "huge"); });
+  EXPECT_NE(m.find("navgraph build: scene 'huge' is too large for a"), std::string::npos) << m;
+  EXPECT_NE(m.find(" cells, at most "), std::string::npos) << m;
 }
 
 TEST(GraphBuilder, ProceduralHousesAreMatterportLike) {

@@ -1,6 +1,7 @@
 #include "justask/navgraph/nav_graph.h"
 
 #include <cmath>
+#include <sys/resource.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -134,6 +135,18 @@ TEST(NavGraph, MalformedInputNamesFileIndexAndKey) {
   // Duplicate ids.
   EXPECT_EQ(errorOf(replaceFirst(kFive, "\"image_id\":\"d\"", "\"image_id\":\"b\"")),
             "five_connectivity.json: viewpoint 3 ('b'): duplicate image_id (also viewpoint 1)");
+}
+
+TEST(NavGraph, ManyEmptyViewpointsFailBeforeAnyMatrixIsAllocated) {
+  // 60,000 empty objects (180 KB): the n x n matrices would take 7 GB if allocated first.
+  std::string text = "[";
+  for (int i = 0; i < 60000; ++i) text += i ? ",{}" : "{}";
+  text += "]";
+  struct rusage before {}, after {};
+  getrusage(RUSAGE_SELF, &before);
+  EXPECT_EQ(errorOf(text), "five_connectivity.json: viewpoint 0: missing key 'image_id'");
+  getrusage(RUSAGE_SELF, &after);
+  EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 256L * 1024) << "kB of peak memory taken by the failed parse";
 }
 
 TEST(NavGraphSet, LoadsFolderAndReportsMissingFiles) {

@@ -590,6 +590,60 @@ std::vector<LabelledFace> labelledFaces() {
 
 }  // namespace
 
+TEST(SceneLoadTest, HostileMeshesFailCleanlyBeforeAssimpSeesThem) {
+  const std::string dir = freshDir("load_hostile");
+  auto errorOf = [&](const std::string& name, const std::string& content) {
+    justask::writeFileAtomic(dir + "/" + name, content);
+    return messageOf<FormatError>([&] { js::loadScene(dir + "/" + name); });
+  };
+  const std::string vertices =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n";
+  const std::string xyz(36, '\0');  // three vertices at the origin
+  auto face = [](unsigned char n, std::initializer_list<int32_t> idx) {
+    std::string s(1, char(n));
+    for (int32_t i : idx) s.append(reinterpret_cast<const char*>(&i), 4);
+    return s;
+  };
+  const std::string faces = "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  // A header that never ends (assimp loops forever on it).
+  std::string m = errorOf("endless.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n");
+  EXPECT_NE(m.find("endless.ply: header: no 'end_header' line"), std::string::npos) << m;
+  // A face list count that does not match the indices (assimp's triangulation crashes).
+  m = errorOf("count.ply", vertices + faces + xyz + face(255, {0, 1, 2}));
+  EXPECT_NE(m.find("count.ply: face 0:"), std::string::npos) << m;
+  m = errorOf("index.ply", vertices + faces + xyz + face(3, {0, 1, 70000}));
+  EXPECT_NE(m.find("index.ply: face 0: vertex index 70000"), std::string::npos) << m;
+  m = errorOf("line.ply", vertices + faces + xyz + face(2, {0, 1}));
+  EXPECT_NE(m.find("line.ply: face 0: bad vertex count 2"), std::string::npos) << m;
+  // Declared counts the file cannot hold: refused before anything is allocated.
+  m = errorOf("huge.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\nproperty float x\n"
+                          "property float y\nproperty float z\n" + faces + xyz);
+  EXPECT_NE(m.find("huge.ply: header: element 'vertex' declares 1000000000000 vertices"), std::string::npos) << m;
+  // A glTF node chain deeper than assimp's recursion can take, a cycle, a bad child index.
+  std::string nodes;
+  for (int i = 0; i < 5000; ++i) nodes += std::string(i ? "," : "") + "{\"children\":[" + std::to_string(i + 1) + "]}";
+  nodes += ",{}";
+  const std::string asset = R"({"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],"nodes":[)";
+  m = errorOf("deep.gltf", asset + nodes + "]}");
+  EXPECT_NE(m.find("deep.gltf: nodes[256]: node tree deeper than 256 levels"), std::string::npos) << m;
+  m = errorOf("cycle.gltf", asset + R"({"children":[1]},{"children":[0]}]})");
+  EXPECT_NE(m.find("cycle.gltf: nodes[0]: node in a cycle"), std::string::npos) << m;
+  m = errorOf("child.gltf", asset + R"({"children":[7]}]})");
+  EXPECT_NE(m.find("child.gltf: nodes[0].children: child 7 is not a node index"), std::string::npos) << m;
+  // The same in a GLB's JSON chunk.
+  std::string json = asset + nodes + "]}";
+  while (json.size() % 4) json += ' ';
+  std::string glb = "glTF";
+  auto u32 = [&](uint32_t v) { glb.append(reinterpret_cast<const char*>(&v), 4); };
+  u32(2);
+  u32(uint32_t(20 + json.size()));
+  u32(uint32_t(json.size()));
+  u32(0x4E4F534Au);
+  glb += json;
+  m = errorOf("deep.glb", glb);
+  EXPECT_NE(m.find("deep.glb: nodes[256]: node tree deeper than 256 levels"), std::string::npos) << m;
+}
+
 TEST(PlyLabelsTest, ReadsFaceLabelsOfBinaryMatterportLayout) {
   const std::string dir = freshDir("ply_labels_bin");
   justask::writeFileAtomic(dir + "/scan1.ply", matterportPly(labelledFaces()));
@@ -847,6 +901,13 @@ TEST(RobotTest, ErrorsNameTheFileAndWhatIsMissing) {
   EXPECT_NE(m.find(path + ": <justask> attribute 'vfow': unknown attribute"), std::string::npos) << m;
   m = messageFor("<robot name=\"r\">" + body + camera + "<justask camera_width=\"-4\"/></robot>");
   EXPECT_NE(m.find("camera_width"), std::string::npos) << m;
+  // Finite but absurd sizes (a 1e38 m radius tripped an Embree assertion).
+  m = messageFor("<robot name=\"r\"><link name=\"base_link\"><collision><geometry><cylinder radius=\"1e38\" "
+                 "length=\"1.6\"/></geometry></collision></link>" + camera + "</robot>");
+  EXPECT_NE(m.find(path + ": link 'base_link' collision cylinder: radius"), std::string::npos) << m;
+  EXPECT_NE(m.find("must be at most 100 m"), std::string::npos) << m;
+  m = messageFor("<robot name=\"r\">" + body + camera + "<justask max_step=\"1e30\"/></robot>");
+  EXPECT_NE(m.find("max_step"), std::string::npos) << m;
   // Without the <justask> element the intrinsics keep their defaults.
   writeText(path, "<robot name=\"r\">" + body + camera + "</robot>");
   const js::Robot r = js::loadRobot(path);

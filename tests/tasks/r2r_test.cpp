@@ -57,6 +57,19 @@ TEST(R2RTasks, LoadsAndExpandsEpisodes) {
   EXPECT_EQ(test.episodes()[0].instrId, "t1_0");
 }
 
+TEST(R2RTasks, UnreachableGoalIsRefusedAtLoad) {
+  // Two included viewpoints without an edge: eval would score the task with a null distance.
+  auto set = std::make_shared<NavGraphSet>();
+  set->add(NavGraph::fromData("islands", {fixtures::makeViewpoint("p", 0, 0, 1.5), fixtures::makeViewpoint("q", 5, 0, 1.5)},
+                              std::vector<uint8_t>(4, 0)));
+  EXPECT_EQ(messageOf<FormatError>([&] {
+              TaskSet::parse(R"([{"scan":"islands","path_id":1,"path":["p","q"],"heading":0,"instructions":["go"]}])",
+                             "R2R_islands.json", set.get());
+            }),
+            "R2R_islands.json: entry 0 (path_id 1): key 'path': the goal 'q' cannot be reached from the start 'p' in "
+            "the graph of scan 'islands'");
+}
+
 TEST(R2RTasks, BadInputNamesFileEntryAndKey) {
   auto graphs = lineSet();
   auto err = [&](const std::string& text) {

@@ -425,6 +425,15 @@ JUSTASK_DATA_TEST(AgentTraining, ExperimentsWriteRowsAndTheReportPlotsThem) {
 }
 
 TEST(AgentTraining, ConfigErrorsNameTheKey) {
+  // Negative, wrapping and absurd sizes: refused before training starts, with the key.
+  EXPECT_EQ(messageOf<InvalidArgument>([] { TrainConfig::fromJson({{"iterations", -1}}); }),
+            "train config key 'iterations': expected an integer >= 0, got -1");
+  EXPECT_EQ(messageOf<InvalidArgument>([] { TrainConfig::fromJson({{"iterations", 4294967296LL}}); }),
+            "train config key 'iterations': expected an integer >= 0, got 4294967296");
+  EXPECT_EQ(messageOf<InvalidArgument>([] { TrainConfig::fromJson({{"eval_every", 18446744073709551615ULL}}); }),
+            "train config key 'eval_every': expected an integer >= 1, got 18446744073709551615");
+  EXPECT_EQ(messageOf<InvalidArgument>([] { TrainConfig::fromJson({{"batch_size", 100000000}}); }),
+            "train config key 'batch_size': expected an integer in [1, 4096], got 100000000");
   EXPECT_NE(messageOf<InvalidArgument>([] { TrainConfig::fromJson({{"iterashuns", 3}}); }).find("iterashuns"),
             std::string::npos);
   EXPECT_NE(messageOf<InvalidArgument>([] { TrainConfig::fromJson({{"gamma", 3}}); }).find("gamma"), std::string::npos);

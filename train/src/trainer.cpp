@@ -65,8 +65,13 @@ TrainConfig TrainConfig::fromJson(const nlohmann::json& j, TrainConfig c) {
     auto bad = [&](const std::string& want) {
       return InvalidArgument("train config key '" + k + "': expected " + want + ", got " + v.dump());
     };
-    auto integer = [&](int& dst, int lo) {
-      if (!v.is_number_integer() || v.get<int64_t>() < lo) throw bad("an integer >= " + std::to_string(lo));
+    // Integers are range-checked as 64-bit before narrowing (2^32 must not run as 0).
+    auto integer = [&](int& dst, int lo, int64_t hi = std::numeric_limits<int>::max()) {
+      if (!isIntegerIn(v, lo, hi)) {
+        throw bad(hi == std::numeric_limits<int>::max() ? "an integer >= " + std::to_string(lo)
+                                                        : "an integer in [" + std::to_string(lo) + ", " +
+                                                              std::to_string(hi) + "]");
+      }
       dst = v.get<int>();
     };
     auto number = [&](double& dst, double lo, double hi) {
@@ -89,14 +94,14 @@ TrainConfig TrainConfig::fromJson(const nlohmann::json& j, TrainConfig c) {
       c.policy = parsePolicy(v.get<std::string>());
       if (c.policy == Policy::MC) throw InvalidArgument("train config key 'policy': mc is a test-time policy; train base");
     } else if (k == "iterations") integer(c.iterations, 0);
-    else if (k == "batch_size") integer(c.batchSize, 1);
+    else if (k == "batch_size") integer(c.batchSize, 1, kMaxBatchSize);
     else if (k == "learning_rate") number(c.learningRate, 0, 1);
     else if (k == "ml_weight") number(c.mlWeight, 0, 1e6);
     else if (k == "reinforce") boolean(c.reinforce);
     else if (k == "gamma") number(c.gamma, 0, 1);
     else if (k == "entropy_weight") number(c.entropyWeight, 0, 1e6);
     else if (k == "grad_clip") number(c.gradClip, 0, 1e12);
-    else if (k == "max_actions") integer(c.maxActions, 1);
+    else if (k == "max_actions") integer(c.maxActions, 1, kMaxActions);
     else if (k == "ask_reward") number(c.askReward, -1e6, 1e6);
     else if (k == "shaping") boolean(c.shaping);
     else if (k == "ask_imitation") boolean(c.askImitation);

@@ -6,7 +6,13 @@
 
 namespace justask {
 
-/// Reads a whole file. Throws IoError naming the path when it cannot be read.
+/// Throws IoError naming the path unless it is an existing regular file (or a symlink to
+/// one): a folder, a FIFO, a socket or a device node is refused before anything opens it
+/// (a FIFO would block the reader). Every loader calls it before reading, libraries included.
+void requireRegularFile(const std::string& path);
+
+/// Reads a whole file (requireRegularFile first). Throws IoError naming the path when it
+/// cannot be read.
 std::string readFile(const std::string& path);
 
 /// Writes `content` to `path` atomically: a temporary file in the same folder is written,
@@ -16,7 +22,9 @@ void writeFileAtomic(const std::string& path, const std::string& content);
 
 /// A file written under a unique temporary name in the folder of `path` and renamed over
 /// `path` by commit() (after flush and fsync), so that readers never see a half-written file.
-/// Without commit() (an error, an exception) the temporary file is removed.
+/// Without commit() (an error, an exception) the temporary file is removed. When `path` is
+/// a symlink, the file it points to is replaced (the link stays); a folder, FIFO, socket or
+/// device node at `path` is refused with an IoError naming it.
 class AtomicFile {
  public:
   /// Creates missing parent folders. Throws IoError.

@@ -16,6 +16,11 @@
 
 namespace justask::train {
 
+/// Upper bounds of a train config's sizes (R2R trains with batch 64 and 35 actions): larger
+/// values are refused with the key's name, before any tensor is allocated.
+constexpr int kMaxBatchSize = 4096;
+constexpr int kMaxActions = 1000;
+
 /// A training run: the acting options it shares with its rollouts (ActingOptions: policy,
 /// noise, caps, r_ask, shaping, ask imitation, gamma, entropy) and the rest of training.
 struct TrainConfig : ActingOptions {
