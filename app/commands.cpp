@@ -20,7 +20,7 @@ using namespace justask::navgraph;
 using namespace justask::tasks;
 
 bool runsTorch(const std::string& name) {
-  for (const char* n : {"agent", "bench", "cnn", "demo", "doctor", "experiment", "features", "speaker"}) {
+  for (const char* n : {"agent", "bench", "cnn", "demo", "doctor", "experiment", "features", "serve", "speaker"}) {
     if (name == n) return true;
   }
   return false;
@@ -178,6 +178,7 @@ void addBenchCommand(CLI::App& app) {
   addRenderBenchCommand(*bench);
   addFeatureBenchCommand(*bench);
   addTrainBenchCommand(*bench);
+  addServeBenchCommand(*bench);
 }
 
 }  // namespace justask::app

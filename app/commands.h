@@ -40,6 +40,10 @@ void addAgentCommand(CLI::App& app);
 void addExperimentCommand(CLI::App& app);
 /// `speaker train|eval|describe`.
 void addSpeakerCommand(CLI::App& app);
+/// `serve` (the asking web app).
+void addServeCommand(CLI::App& app);
+/// `bench serve`, added under the `bench` subcommand.
+void addServeBenchCommand(CLI::App& bench);
 /// `report RESULTS -o report.html`.
 void addReportCommand(CLI::App& app);
 

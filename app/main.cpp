@@ -29,6 +29,7 @@ void addCommands(CLI::App& app) {
   justask::app::addExperimentCommand(app);
   justask::app::addSpeakerCommand(app);
   justask::app::addReportCommand(app);
+  justask::app::addServeCommand(app);
   justask::app::addDemoCommand(app);
 }
 

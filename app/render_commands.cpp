@@ -39,6 +39,8 @@ struct RenderArgs {
   double vfov = 60;                   // degrees
   int antialias = 1;
   int jpegQuality = 95;
+  bool snapshot = false;                  // the asking snapshot instead (render only)
+  std::string snapshotKind = "panorama";  // panorama | view
   // Which options were given.
   CLI::Option* viewsOpt = nullptr;
   CLI::Option* headingOpt = nullptr;
@@ -156,8 +158,18 @@ void runRender(const RenderArgs& a) {
   auto renderer = createRenderer(job.backend);
   scene::LoadOptions lo;
   lo.yUp = a.yUp;
-  renderer->setScene(scene::loadScene(a.scene, lo));
+  const auto mesh = scene::loadScene(a.scene, lo);
+  renderer->setScene(mesh);
   Stopwatch clock;
+  if (a.snapshot) {
+    SnapshotOptions so;
+    so.kind = parseSnapshotKind(a.snapshotKind);
+    const std::string file = features::renderSnapshotFile(*renderer, mesh, *graph,
+                                                          graph->index(a.viewpoint), job.heading, job.settings, so, a.out);
+    std::printf("asking snapshot (%s) of %s in %.2f s -> %s\n", a.snapshotKind.c_str(), vp.id.c_str(), clock.seconds(),
+                file.c_str());
+    return;
+  }
   const int views = features::renderViewpoint(*renderer, vp, job, a.out);
   std::printf("rendered %s of scan %s with %s: %d view(s) in %.2f s -> %s\n", vp.id.c_str(), graph->scan().c_str(),
               renderer->description().c_str(), views, clock.seconds(), a.out.c_str());
@@ -181,6 +193,12 @@ void addRenderCommands(CLI::App& app) {
   render->add_option("--graph", a->graph, "The scan's connectivity JSON")->required();
   render->add_option("--viewpoint", a->viewpoint, "Viewpoint id (camera centre = its position)")->required();
   addOptions(render, *a);
+  render->add_flag("--snapshot", a->snapshot,
+                   "The asking snapshot at --heading instead: every candidate of the viewpoint numbered "
+                   "(<viewpoint>_snapshot.png)");
+  render->add_option("--snapshot-kind", a->snapshotKind,
+                     "panorama (a 360-degree strip with every candidate above the view) or view (the view only)")
+      ->capture_default_str();
   render->callback([a] { runRender(*a); });
 
   auto* ds = app.add_subcommand("render-dataset",

@@ -20,8 +20,8 @@ namespace {
 // Module folders, bottom to top. bench and app are both top level: bench may include
 // anything below app, app may include bench.
 const std::vector<std::string>& modules() {
-  static const std::vector<std::string> kModules = {"core",     "scene",    "navgraph", "tasks", "renderer",
-                                                    "features", "agent",    "train",    "bench", "app"};
+  static const std::vector<std::string> kModules = {"core",  "scene", "navgraph", "tasks", "renderer", "features",
+                                                    "agent", "train", "serve",    "bench", "app"};
   return kModules;
 }
 

@@ -8,7 +8,9 @@
 #include "justask/core/progress.h"
 #include "justask/core/timer.h"
 #include "justask/renderer/image.h"
+#include "justask/navgraph/candidates.h"
 #include "justask/renderer/panorama.h"
+#include "justask/renderer/snapshot.h"
 #include "justask/scene/mesh_io.h"
 
 namespace justask::features {
@@ -137,6 +139,22 @@ RenderDatasetResult renderDataset(const std::string& dataset, const std::vector<
   res.seconds = clock.seconds();
   if (renderer) res.rendererDescription = renderer->description();
   return res;
+}
+
+std::string renderSnapshotFile(Renderer& r, std::shared_ptr<const scene::Scene> scene, const navgraph::NavGraph& graph,
+                               int vp, double heading, const RenderSettings& settings, const SnapshotOptions& options,
+                               const std::string& dir) {
+  const navgraph::Viewpoint& v = graph.viewpoint(vp);
+  std::vector<SnapshotCandidate> cands;
+  const auto list = navgraph::CandidateIndex::compute(graph, vp, 0, navgraph::CameraConfig{});
+  for (size_t k = 0; k < list.size(); ++k) {
+    const navgraph::Viewpoint& c = *list[k].viewpoint;
+    cands.push_back({int(k) + 1, Eigen::Vector3d(c.position.x(), c.position.y(), c.floorHeight()), c.id});
+  }
+  const CameraPose pose{v.position.x(), v.position.y(), v.position.z(), heading, 0.0};
+  const std::string file = joinPath(dir, v.id + "_snapshot.png");
+  writeImage(file, makeSnapshot(r, std::move(scene), pose, settings, cands, options));
+  return file;
 }
 
 }  // namespace justask::features

@@ -42,6 +42,22 @@ void writeImage(const std::string& path, const ImageRGB& image, int jpegQuality)
   writeEncoded(path, bgr, {cv::IMWRITE_JPEG_QUALITY, jpegQuality});
 }
 
+std::string encodeImage(const ImageRGB& image, const std::string& ext, int jpegQuality) {
+  if (image.width <= 0 || image.height <= 0 || image.data.size() != size_t(image.width) * size_t(image.height) * 3) {
+    throw InvalidArgument("encodeImage: image has no pixels or a wrong buffer size");
+  }
+  if (ext != ".png" && ext != ".jpg") throw InvalidArgument("encodeImage: format must be .png or .jpg, got '" + ext + "'");
+  cv::Mat rgb(image.height, image.width, CV_8UC3, const_cast<uint8_t*>(image.data.data()));
+  cv::Mat bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  std::vector<uint8_t> bytes;
+  std::vector<int> params;
+  if (ext == ".jpg") params = {cv::IMWRITE_JPEG_QUALITY, jpegQuality};
+  else params = {cv::IMWRITE_PNG_COMPRESSION, 1};
+  if (!cv::imencode(ext, bgr, bytes, params)) throw Error("encodeImage: cannot encode " + ext);
+  return std::string(bytes.begin(), bytes.end());
+}
+
 ImageRGB readImage(const std::string& path) {
   cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
   if (bgr.empty()) throw IoError(path + ": cannot read image");

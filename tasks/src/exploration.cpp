@@ -80,12 +80,16 @@ std::string interactionToJson(const InteractionRecord& r) {
     json j = {{"step", q.step}, {"viewpoint", q.viewpoint}, {"heading", q.heading}, {"answer", q.answer}};
     if (q.answerLabel >= 0) j["answer_label"] = q.answerLabel;
     if (!q.snapshot.empty()) j["snapshot"] = q.snapshot;
+    if (q.answerSeconds >= 0) j["answer_seconds"] = q.answerSeconds;
+    if (q.dontKnow) j["dont_know"] = true;
     questions.push_back(std::move(j));
   }
   json j = {{"instr_id", r.instrId}, {"scan", r.scan}, {"instruction", r.instruction},
             {"states", std::move(states)}, {"questions", std::move(questions)}};
   if (!r.policy.empty()) j["policy"] = r.policy;
   if (r.reachedGoal) j["reached_goal"] = *r.reachedGoal;
+  if (!r.answeredBy.empty()) j["answered_by"] = r.answeredBy;
+  if (!r.session.empty()) j["session"] = r.session;
   return j.dump();
 }
 
@@ -128,6 +132,8 @@ std::vector<InteractionRecord> parseInteractionLog(const std::string& text, cons
     r.scan = needString(j, "scan", source, at);
     r.instruction = needString(j, "instruction", source, at);
     if (j.contains("policy")) r.policy = needString(j, "policy", source, at);
+    if (j.contains("answered_by")) r.answeredBy = needString(j, "answered_by", source, at);
+    if (j.contains("session")) r.session = needString(j, "session", source, at);
     const json& states = need(j, "states", source, at);
     if (!states.is_array() || states.empty()) throw FormatError(source, at, "key 'states': expected a non-empty array");
     for (size_t k = 0; k < states.size(); ++k) {
@@ -156,6 +162,11 @@ std::vector<InteractionRecord> parseInteractionLog(const std::string& text, cons
         q.answer = needString(qs[k], "answer", source, qw);
         if (qs[k].contains("answer_label")) q.answerLabel = int(needNumber(qs[k], "answer_label", source, qw));
         if (qs[k].contains("snapshot")) q.snapshot = needString(qs[k], "snapshot", source, qw);
+        if (qs[k].contains("answer_seconds")) q.answerSeconds = needNumber(qs[k], "answer_seconds", source, qw);
+        if (qs[k].contains("dont_know")) {
+          if (!qs[k]["dont_know"].is_boolean()) throw FormatError(source, qw, "key 'dont_know': expected true or false");
+          q.dontKnow = qs[k]["dont_know"].get<bool>();
+        }
         r.questions.push_back(std::move(q));
       }
     }

@@ -553,10 +553,13 @@ TEST(SnapshotTest, MarkerBehindAWallIsHiddenAndOneInViewIsDrawn) {
   s.width = 320;
   s.height = 240;
   const CameraPose pose{0, 0, 1.5, 0, -0.2};
-  const std::vector<SnapshotCandidate> cands = {{1, -1.5, 6, 0, "open"}, {2, 2, 6, 0, "hidden"}};
+  const std::vector<SnapshotCandidate> cands = {{1, Eigen::Vector3d(-1.5, 6, 0), "open"},
+                                                {2, Eigen::Vector3d(2, 6, 0), "hidden"}};
+  SnapshotOptions viewOnly;
+  viewOnly.kind = SnapshotKind::View;
   for (bool wall : {true, false}) {
     SnapshotLayout lay;
-    const ImageRGB img = makeSnapshot(*embree, snapshotScene(wall), pose, s, cands, {}, &lay);
+    const ImageRGB img = makeSnapshot(*embree, snapshotScene(wall), pose, s, cands, viewOnly, &lay);
     EXPECT_EQ(img.width, 320);
     EXPECT_EQ(lay.viewHeight, 240);
     EXPECT_GT(img.height, 240);  // compass and legend below
@@ -576,13 +579,68 @@ TEST(SnapshotTest, MarkerBehindAWallIsHiddenAndOneInViewIsDrawn) {
   }
   // Only the number of the visible marker is drawn: white pixels near the hidden marker's
   // head projection must be absent.
-  const ImageRGB img = makeSnapshot(*embree, snapshotScene(true), pose, s, {{2, 2, 6, 0, "hidden"}}, {}, nullptr);
+  const ImageRGB img = makeSnapshot(*embree, snapshotScene(true), pose, s, {{2, Eigen::Vector3d(2, 6, 0), "hidden"}}, viewOnly, nullptr);
   EXPECT_EQ(countColor(img, 240, [](int r, int g, int b) { return r > 245 && g > 245 && b > 245; }), 0u)
       << saveForInspection(img, "snapshot_hidden_only");
   const std::string dir = freshDir("snapshot_files");
   writeImage(dir + "/ask.png", img);
   writeImage(dir + "/ask.jpg", img);
   EXPECT_EQ(readImage(dir + "/ask.jpg").height, img.height);
+}
+
+// The default, panoramic snapshot: every candidate, all around the agent (ahead, to both
+// sides, behind, one behind a wall), has a numbered badge inside the strip at its direction, in
+// its colour; filled where its head is seen, a ring where the wall hides it.
+TEST(SnapshotTest, PanoramaMarksEveryCandidateInsideTheImage) {
+  std::string why;
+  auto embree = tryEmbree(why);
+  if (!embree) GTEST_SKIP() << "Embree backend unavailable: " << why;
+  RenderSettings s;
+  s.width = 160;
+  s.height = 120;
+  const CameraPose pose{0, 0, 1.5, 0, 0};
+  const std::vector<SnapshotCandidate> cands = {
+      {1, Eigen::Vector3d(0, 3, 0), "ahead"},    {2, Eigen::Vector3d(3, 0.5, 0), "right"},
+      {3, Eigen::Vector3d(-3, -1, 0), "left"},   {4, Eigen::Vector3d(0.2, -1.8, 0), "behind"},
+      {5, Eigen::Vector3d(3, 6, 0), "walled"},   {6, Eigen::Vector3d(-0.3, -3, 0), "behind, other side"}};
+  SnapshotLayout lay;
+  const ImageRGB img = makeSnapshot(*embree, snapshotScene(true), pose, s, cands, {}, &lay);
+  const std::string saved = saveForInspection(img, "snapshot_panorama");
+  EXPECT_EQ(lay.stripTop, 0);
+  EXPECT_EQ(lay.stripWidth, 320);
+  EXPECT_GT(lay.stripHeight, 40);
+  EXPECT_EQ(lay.width, img.width);
+  EXPECT_EQ(lay.height, img.height);
+  EXPECT_GE(lay.viewTop, lay.stripHeight);  // the view below the strip
+  EXPECT_GT(lay.legendTop, lay.viewTop);
+  ASSERT_EQ(lay.markers.size(), cands.size()) << saved;
+  for (size_t i = 0; i < cands.size(); ++i) {
+    const SnapshotMarker& m = lay.markers[i];
+    EXPECT_EQ(m.label, cands[i].label);
+    EXPECT_GT(m.radius, 4.0);
+    // The whole badge inside the strip, so inside the image.
+    EXPECT_GE(m.x - m.radius, 0.0) << cands[i].viewpointId << " " << saved;
+    EXPECT_LE(m.x + m.radius, lay.stripWidth - 1.0) << cands[i].viewpointId << " " << saved;
+    EXPECT_GE(m.y - m.radius, lay.stripTop) << cands[i].viewpointId << " " << saved;
+    EXPECT_LE(m.y + m.radius, lay.stripTop + lay.stripHeight - 1.0) << cands[i].viewpointId << " " << saved;
+    // Its colour inside the badge's rim, left of the number (filled or ring).
+    const auto want = snapshotMarkerColor(cands[i].label);
+    const uint8_t* px = img.at(int(std::lround(m.x - m.radius + 1.5)), int(std::lround(m.y)));
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(px[c], want[size_t(c)], 40) << cands[i].viewpointId << " " << saved;
+    EXPECT_EQ(m.visible, cands[i].viewpointId != "walled") << cands[i].viewpointId << " " << saved;
+  }
+  // Where they are: left of the middle column for a left candidate, right for a right one; the
+  // two behind at the two ends.
+  const double mid = lay.stripWidth / 2.0;
+  EXPECT_NEAR(lay.markers[0].x, mid, 4);
+  EXPECT_GT(lay.markers[1].x, mid + lay.stripWidth / 8.0);
+  EXPECT_LT(lay.markers[2].x, mid - lay.stripWidth / 8.0);
+  EXPECT_GT(lay.markers[3].x, lay.stripWidth * 0.9);
+  EXPECT_LT(lay.markers[5].x, lay.stripWidth * 0.1);
+  // The 60-degree view still shows only what is ahead.
+  EXPECT_EQ(parseSnapshotKind("view"), SnapshotKind::View);
+  EXPECT_EQ(snapshotKindName(parseSnapshotKind("panorama")), "panorama");
+  EXPECT_THROW(parseSnapshotKind("fisheye"), InvalidArgument);
 }
 
 // ---- Command line ----------------------------------------------------------------------

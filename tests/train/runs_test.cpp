@@ -73,9 +73,9 @@ TEST(QuestionSnapshots, CandidatesAreTheNavigableLocationsAfterTheCurrentOne) {
     const navgraph::Viewpoint& v = g->viewpoint(k);
     EXPECT_EQ(c[size_t(k - 1)].label, k);
     EXPECT_EQ(c[size_t(k - 1)].viewpointId, v.id);
-    EXPECT_DOUBLE_EQ(c[size_t(k - 1)].x, v.position.x());
-    EXPECT_DOUBLE_EQ(c[size_t(k - 1)].y, v.position.y());
-    EXPECT_DOUBLE_EQ(c[size_t(k - 1)].z, v.floorHeight());
+    EXPECT_DOUBLE_EQ(c[size_t(k - 1)].position.x(), v.position.x());
+    EXPECT_DOUBLE_EQ(c[size_t(k - 1)].position.y(), v.position.y());
+    EXPECT_DOUBLE_EQ(c[size_t(k - 1)].position.z(), v.floorHeight());
   }
   EXPECT_TRUE(snapshotCandidates({nav[0]}).empty()) << "index 0 is where the agent stands";
 }

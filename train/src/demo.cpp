@@ -14,6 +14,8 @@
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
 #include "justask/features/precompute.h"
+#include "justask/features/render_dataset.h"
+#include "justask/navgraph/candidates.h"
 #include "justask/navgraph/graph_stats.h"
 #include "justask/navgraph/sim_script.h"
 #include "justask/navgraph/simulator.h"
@@ -92,18 +94,13 @@ void runDemo(const DemoOptions& d) {
     }
     const Frame pano = renderEquirect(*r, vp.position.x(), vp.position.y(), vp.position.z(), 2048, 1024, s);
     writeImage(joinPath(dir, vp.id + "_equirect.jpg"), pano.rgb);
-    // What a person sees when the agent asks at the start: the view with the navigable
-    // candidates numbered as the simulator orders them.
-    SimulatorConfig cfg;
-    cfg.discretized = true;
-    Simulator sim(graphs, cfg);
-    sim.newEpisode({first.scan}, {first.path[0]}, {first.heading}, {0.0});
-    const SimState& st = sim.getState()[0];
-    const CameraPose pose{vp.position.x(), vp.position.y(), vp.position.z(), st.heading, st.elevation};
-    const ImageRGB snap = makeSnapshot(*r, mesh, pose, s, snapshotCandidates(st.navigableLocations));
-    writeImage(joinPath(dir, vp.id + "_snapshot.png"), snap);
-    std::cout << "   " << r->description() << ": 36 views, an equirect and a snapshot with "
-              << st.navigableLocations.size() - 1 << " candidate(s) -> " << dir << "\n";
+    // What a person sees when the agent asks at the start: every candidate of the start,
+    // numbered, in the panoramic strip above the view (features::renderSnapshotFile).
+    const auto& g = graphs->get(first.scan);
+    const int vpIndex = g.index(first.path[0]);
+    const std::string snap = features::renderSnapshotFile(*r, mesh, g, vpIndex, first.heading, s, {}, dir);
+    std::cout << "   " << r->description() << ": 36 views, an equirect and the asking snapshot with "
+              << CandidateIndex::compute(g, vpIndex, 0, CameraConfig{}).size() << " candidate(s) -> " << dir << " (" << snap.substr(dir.size() + 1) << ")\n";
   }
   // ---- features step (issue 5): the default CNN on the unseen houses ----
   std::cout << "== 5. features of the unseen houses with the default CNN (justask features)\n";
@@ -130,6 +127,13 @@ void runDemo(const DemoOptions& d) {
   ao.retrain = d.retrain;
   ao.seed = d.seed;
   runDemoAgents(ao);
+  // The asking web app on the same dataset and agents: a person answers instead of the oracle.
+  const std::string agents = d.retrain ? joinPath(d.out, "agents") : shippedAgentsDir();
+  std::cout << "== the asking web app: a person answers the agents' questions in a browser\n"
+            << "   justask serve --dataset " << data << " --agent " << joinPath(agents, "procedural_asa.pt")
+            << " --base-agent " << joinPath(agents, "procedural_base.pt") << " --features " << ao.unseenFeatures
+            << " --state " << joinPath(d.out, "serve") << "\n"
+            << "   (prints http://127.0.0.1:8080/?token=...; open it in a browser; docs/SERVE.md)\n";
   std::cout << "done: files under " << d.out << "\n";
 }
 

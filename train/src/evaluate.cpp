@@ -19,6 +19,7 @@ EvalResult evaluateAgent(agent::EnvDropModel& model, const AgentWorld& world,
   o.noise = e.noise;
   o.maxQuestions = e.maxQuestions;
   o.maxActions = e.maxActions;
+  o.answerer = e.answerer;
   std::mt19937_64 rng(e.seed);
   EvalResult r;
   for (size_t b = 0; b < episodes.size(); b += size_t(e.batchSize)) {

@@ -14,7 +14,7 @@ namespace {
 
 // The marker numbered `label` on the floor under viewpoint `v`.
 renderer::SnapshotCandidate markerAt(int label, const navgraph::Viewpoint& v) {
-  return {label, v.position.x(), v.position.y(), v.floorHeight(), v.id};
+  return {label, Eigen::Vector3d(v.position.x(), v.position.y(), v.floorHeight()), v.id};
 }
 
 }  // namespace

@@ -558,7 +558,13 @@ class Rollout {
       bool asked = false;
       if (policyChoice && policy_->readsProbabilities() &&
           policy_->asksInstead(s, step.probsMc.data_ptr<float>() + int64_t(r) * step.probsMc.size(1), n)) {
-        a = oracle_.answer(g, s.vp, e.goal(), cl, rng_);
+        if (o_.answerer) {
+          const int own = std::min(std::max(a, 0), n);
+          a = ask(i, s, e, cl, traj, own);
+          if (a == kDontKnow) a = own;
+        } else {
+          a = oracle_.answer(g, s.vp, e.goal(), cl, rng_);
+        }
         asked = true;
       }
       if (a2c_ && !policyChoice) step.rec.pgMask[size_t(r)] = 0.0f;
@@ -582,9 +588,18 @@ class Rollout {
   void question(Step& step, int r, EpState& s, const EnvEpisode& e, const NavGraph& g, const CandidateList& cl,
                 tasks::Trajectory& traj) {
     const int n = int(cl.size());
-    const int right = teacher_ ? step.teacherMove[size_t(r)] : noiseless_.answer(g, s.vp, e.goal(), cl, rng_);
-    s.forced = oracle_.corrupt(right, cl, rng_);
-    if (s.forced != right) s.misled = true;
+    if (o_.answerer && !teacher_) {
+      // The agent's own best move or STOP (the ask column left out), for "I don't know".
+      const torch::Tensor logits = step.logits.detach().contiguous();
+      const float* lg = logits.data_ptr<float>() + int64_t(r) * logits.size(1);
+      const int own = int(std::max_element(lg, lg + n + 1) - lg);
+      const int answer = ask(rows_[size_t(r)], s, e, cl, traj, own);
+      s.forced = answer == kDontKnow ? own : answer;
+    } else {
+      const int right = teacher_ ? step.teacherMove[size_t(r)] : noiseless_.answer(g, s.vp, e.goal(), cl, rng_);
+      s.forced = oracle_.corrupt(right, cl, rng_);
+      if (s.forced != right) s.misled = true;
+    }
     ++s.questions;
     ++result_.questions;
     traj.asks.push_back({int(traj.path.size()) - 1, g.viewpoint(s.vp).id,
@@ -593,6 +608,28 @@ class Rollout {
       step.rec.reward[size_t(r)] = float(-o_.askReward);
       if (o_.shaping) step.rec.shaping[size_t(r)] = float(-g.distance(s.vp, nearestOnPath(g, e.path, s.vp)));
     }
+  }
+
+  // The answerer's answer to episode i's question (a candidate, n = STOP, or kDontKnow),
+  // checked; `own` is the agent's own choice.
+  int ask(int i, const EpState& s, const EnvEpisode& e, const CandidateList& cl, const tasks::Trajectory& traj,
+          int own) const {
+    Question q;
+    q.episode = i;
+    q.number = s.questions;
+    q.scan = e.scan;
+    q.vp = s.vp;
+    q.headingIndex = s.headingIndex;
+    q.elevationIndex = s.elevationIndex;
+    q.candidates = &cl;
+    q.agentChoice = own;
+    q.trajectory = &traj;
+    const int a = o_.answerer(q);
+    if (a != kDontKnow && (a < 0 || a > int(cl.size()))) {
+      throw InvalidArgument("answer " + std::to_string(a) + " is not an action of the question (0.." +
+                            std::to_string(cl.size()) + " or kDontKnow)");
+    }
+    return a;
   }
 
   // Action `a` (a candidate, or n = STOP) of row r (episode i), and its reward.

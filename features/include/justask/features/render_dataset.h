@@ -21,6 +21,7 @@
 
 #include "justask/navgraph/nav_graph.h"
 #include "justask/renderer/renderer.h"
+#include "justask/renderer/snapshot.h"
 
 namespace justask::features {
 
@@ -63,5 +64,14 @@ struct RenderDatasetResult {
 /// listed twice, before anything is rendered.
 RenderDatasetResult renderDataset(const std::string& dataset, const std::vector<std::string>& scans,
                                   const std::string& out, const RenderJob& job, bool progress = true);
+
+/// The asking snapshot of viewpoint `vp` of `graph` seen with `heading` (radians; elevation 0):
+/// every candidate of the viewpoint (navgraph::CandidateIndex's, numbered 1.. in its order) on
+/// the floor under its camera centre, in a snapshot of `options.kind` (renderer/snapshot.h),
+/// written atomically to <dir>/<vp>_snapshot.png. Returns the file written.
+std::string renderSnapshotFile(renderer::Renderer& r, std::shared_ptr<const scene::Scene> scene,
+                               const navgraph::NavGraph& graph, int vp, double heading,
+                               const renderer::RenderSettings& settings, const renderer::SnapshotOptions& options,
+                               const std::string& dir);
 
 }  // namespace justask::features

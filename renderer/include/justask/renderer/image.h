@@ -38,6 +38,8 @@ struct Frame {
 
 /// Writes PNG or JPEG (by extension; JPEG quality 0..100). Atomic. Throws IoError.
 void writeImage(const std::string& path, const ImageRGB& image, int jpegQuality = 95);
+/// The image encoded in memory as ".png" (fast compression) or ".jpg" (`jpegQuality`).
+std::string encodeImage(const ImageRGB& image, const std::string& ext, int jpegQuality = 90);
 /// Reads a PNG / JPEG as RGB. Throws IoError naming the file.
 ImageRGB readImage(const std::string& path);
 /// Depth as a 16-bit PNG in millimetres (0 = no hit; clipped at 65.535 m). Atomic.

@@ -41,6 +41,8 @@ struct InteractionQuestion {
   std::string answer;         ///< the viewpoint the answer pointed to (the current one for STOP)
   int answerLabel = -1;       ///< the snapshot marker of the answer (0 = STOP), -1 unknown
   std::string snapshot;       ///< image shown, relative to the log ("" if none)
+  double answerSeconds = -1;  ///< a person's time from the question on screen to the answer, -1 unknown
+  bool dontKnow = false;      ///< the person said "I don't know" (the agent went on unaided)
 };
 
 /// One episode of an asking agent: one JSON line of an interaction log.
@@ -50,6 +52,8 @@ struct InteractionRecord {
   std::vector<TrajectoryPoint> states;        ///< every position, start first
   std::vector<InteractionQuestion> questions;
   std::optional<bool> reachedGoal;            ///< known when the oracle answered
+  std::string answeredBy;                     ///< "person" when a person answered ("" = the oracle)
+  std::string session;                        ///< the web app's session id ("" = none)
 };
 
 std::string interactionToJson(const InteractionRecord& record);  ///< one line, no newline

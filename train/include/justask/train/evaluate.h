@@ -18,6 +18,7 @@ struct EvalOptions {
   int maxActions = 35;
   int batchSize = 64;
   uint64_t seed = 1;      ///< oracle noise draws
+  Answerer answerer;      ///< who answers (RolloutOptions::answerer); empty = the oracle
 };
 
 struct EvalResult {

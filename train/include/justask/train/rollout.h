@@ -3,6 +3,7 @@
 // sampling (A2C) or greedy decoding (evaluation), with the Just Ask policies on top: the
 // base agent, Model Confusion (MC) and the Action Space Augmentation (ASA) agent.
 
+#include <functional>
 #include <memory>
 #include <random>
 #include <string>
@@ -65,12 +66,34 @@ struct ActingOptions {
   double entropyWeight = 0.01; ///< A2C entropy bonus
 };
 
+/// A question the agent asks of whoever answers (RolloutOptions::answerer): where it stands,
+/// what it sees and the moves it may take.
+struct Question {
+  int episode = 0;   ///< index into the rollout's batch
+  int number = 0;    ///< this episode's questions before this one
+  int scan = 0;      ///< NavGraphSet index
+  int vp = 0;        ///< viewpoint index of the agent
+  int headingIndex = 0;    ///< the agent's heading, in 30-degree steps from +y (0..11)
+  int elevationIndex = 1;  ///< 0: -30, 1: 0, 2: +30 degrees
+  const navgraph::CandidateList* candidates = nullptr;  ///< the moves; action candidates->size() is STOP
+  int agentChoice = 0;  ///< the agent's own best move or STOP: what "I don't know" executes
+  const tasks::Trajectory* trajectory = nullptr;  ///< the episode so far, start first
+};
+/// An answerer's "I don't know": the agent goes on with its own choice.
+constexpr int kDontKnow = -1;
+/// Who answers a question: returns an action (0..n-1 a candidate, n = candidates->size() STOP)
+/// or kDontKnow. An answerer may throw to abort the rollout (the exception leaves rollout()).
+using Answerer = std::function<int(const Question&)>;
+
 /// One rollout: the acting options and how the agent's actions are chosen.
 struct RolloutOptions : ActingOptions {
   Feedback feedback = Feedback::Argmax;
   double epsilon = 0.5;    ///< MC threshold
   double successDistance = 3.0;
   bool computeLoss = false;  ///< build the loss (Teacher: cross entropy; Sample: A2C)
+  /// Who answers the agent's questions (MC's and the ASA's): empty = the simulated oracle with
+  /// `noise`; else this (a person through the web app), noise unused. Not with Teacher feedback.
+  Answerer answerer;
 };
 
 struct RolloutResult {
