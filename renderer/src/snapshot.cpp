@@ -301,7 +301,19 @@ cv::Mat renderStrip(Renderer& renderer, const CameraPose& pose, const RenderSett
       }
     }
     const double px = std::clamp((rel + kPi) / (2 * kPi) * W, radius + 1, W - radius - 2);
-    const double py = std::clamp((options.stripTop - elev) / band * H - radius, radius + 1, H - radius - 2);
+    double py = std::clamp((options.stripTop - elev) / band * H - radius, radius + 1, H - radius - 2);
+    // Candidates in about the same direction: the later badge moves up or down, off the others
+    // (inside the strip), so that every number can be read and clicked.
+    const double step = 2 * radius + 4;
+    for (int k = 1; k <= 2 * int(H / step) + 2; ++k) {
+      const bool clear = std::none_of(lay.markers.begin(), lay.markers.end(), [&](const SnapshotMarker& o) {
+        return std::hypot(o.x - px, o.y - py) < 2 * radius + 2;
+      });
+      if (clear) break;
+      const double base = std::clamp((options.stripTop - elev) / band * H - radius, radius + 1, H - radius - 2);
+      const double tryY = base + (k % 2 == 1 ? -1 : 1) * step * ((k + 1) / 2);
+      if (tryY >= radius + 1 && tryY <= H - radius - 2) py = tryY;
+    }
     const cv::Point ctr(int(std::lround(px)), int(std::lround(py)));
     const cv::Scalar col = bgr(snapshotMarkerColor(c.label));
     cv::circle(strip, ctr, int(radius) + 2, cv::Scalar(0, 0, 0), cv::FILLED, cv::LINE_AA);

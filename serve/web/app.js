@@ -151,6 +151,7 @@ async function answer(label, dontKnow) {
 
 function loadPanorama(url, heading) {
   $('look').classList.remove('hidden');
+  $('panorama').dataset.drawn = '0';
   const img = new Image();
   img.onload = () => {
     pano.img = img;
@@ -178,6 +179,7 @@ function drawPanorama() {
     drawn += w;
     x = 0;
   }
+  c.dataset.drawn = '1';
 }
 
 function setupPanoramaDrag() {

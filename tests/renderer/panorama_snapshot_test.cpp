@@ -602,7 +602,8 @@ TEST(SnapshotTest, PanoramaMarksEveryCandidateInsideTheImage) {
   const std::vector<SnapshotCandidate> cands = {
       {1, Eigen::Vector3d(0, 3, 0), "ahead"},    {2, Eigen::Vector3d(3, 0.5, 0), "right"},
       {3, Eigen::Vector3d(-3, -1, 0), "left"},   {4, Eigen::Vector3d(0.2, -1.8, 0), "behind"},
-      {5, Eigen::Vector3d(3, 6, 0), "walled"},   {6, Eigen::Vector3d(-0.3, -3, 0), "behind, other side"}};
+      {5, Eigen::Vector3d(3, 6, 0), "walled"},   {6, Eigen::Vector3d(-0.3, -3, 0), "behind, other side"},
+      {7, Eigen::Vector3d(0.05, 4, 0), "ahead, behind 1"}};
   SnapshotLayout lay;
   const ImageRGB img = makeSnapshot(*embree, snapshotScene(true), pose, s, cands, {}, &lay);
   const std::string saved = saveForInspection(img, "snapshot_panorama");
@@ -628,6 +629,14 @@ TEST(SnapshotTest, PanoramaMarksEveryCandidateInsideTheImage) {
     const uint8_t* px = img.at(int(std::lround(m.x - m.radius + 1.5)), int(std::lround(m.y)));
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(px[c], want[size_t(c)], 40) << cands[i].viewpointId << " " << saved;
     EXPECT_EQ(m.visible, cands[i].viewpointId != "walled") << cands[i].viewpointId << " " << saved;
+  }
+  // No two badges overlap (7 stands right behind 1: its badge moves off 1's).
+  for (size_t i = 0; i < lay.markers.size(); ++i) {
+    for (size_t j = i + 1; j < lay.markers.size(); ++j) {
+      const auto& a = lay.markers[i];
+      const auto& b = lay.markers[j];
+      EXPECT_GE(std::hypot(a.x - b.x, a.y - b.y), a.radius + b.radius) << a.label << " and " << b.label << " " << saved;
+    }
   }
   // Where they are: left of the middle column for a left candidate, right for a right one; the
   // two behind at the two ends.

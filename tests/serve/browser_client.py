@@ -27,7 +27,7 @@ import time
 
 
 class Browser:
-    def __init__(self, chromium, width=1280, height=1500):
+    def __init__(self, chromium, width=1280, height=1100):
         self.profile = tempfile.mkdtemp(prefix="justask_chromium_")
         to_browser_r, self.to_browser = os.pipe()
         self.from_browser, from_browser_w = os.pipe()
@@ -172,6 +172,7 @@ def answer_episodes(b, args):
         state = question_on_screen(b, 0)
         record = {"episode": episode, "session": state["id"], "answers": []}
         if i == 0:
+            b.wait("document.getElementById('panorama').dataset.drawn === '1'", what="the look-around panorama")
             b.screenshot(os.path.join(args.out, "page.png"))
         # Question 0: click marker 1 on the snapshot.
         q = state["question"]
@@ -212,7 +213,8 @@ def resume(b, args):
     out = {"resumed": state}
     b.click_element("#stop-button")
     state = b.wait("%s && %s.status === 'finished' && %s" % (STATE, STATE, STATE), what="the end")
-    b.wait("document.querySelectorAll('#map polyline').length === 2", what="the map")
+    b.wait("document.querySelectorAll('#map polyline').length === 2 && "
+           "document.getElementById('panorama').dataset.drawn === '1'", what="the map and the panorama")
     b.screenshot(os.path.join(args.out, "summary.png"))
     out["final"] = state
     out["errors"] = b.errors

@@ -57,8 +57,9 @@ TEST(ServeBrowser, AnswersThreeEpisodesByClicksAndKeysAndResumesAfterARestart) {
   fs::remove_all(out);
   fs::create_directories(out);
   serve::ServeOptions o = justask::testing::serveOptions(state);
-  o.viewWidth = 320;
-  o.viewHeight = 240;
+  o.viewWidth = 480;  // the README's screenshot: a 960-pixel strip above a 480x360 view
+  o.viewHeight = 360;
+  o.panoramaWidth = 1024;
 
   json answered;
   std::string session;
