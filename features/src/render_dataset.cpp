@@ -72,20 +72,19 @@ std::vector<std::string> renderOutputNames(const RenderJob& job, const std::stri
 }
 
 int renderViewpoint(Renderer& r, const navgraph::Viewpoint& vp, const RenderJob& job, const std::string& dir) {
-  const double x = vp.position.x(), y = vp.position.y(), z = vp.position.z();
   const RenderSettings& s = job.settings;
   switch (job.mode) {
     case RenderMode::Views: {
-      const std::vector<Frame> frames = renderDiscretizedViews(r, x, y, z, s);
+      const std::vector<Frame> frames = renderDiscretizedViews(r, vp.position, s);
       for (size_t i = 0; i < frames.size(); ++i) writeFrame(dir, vp.id + "_" + std::to_string(i), frames[i], s);
       return int(frames.size());
     }
     case RenderMode::Single: {
-      writeFrame(dir, vp.id, r.render(CameraPose{x, y, z, job.heading, job.elevation}, s), s);
+      writeFrame(dir, vp.id, r.render(CameraPose{vp.position, job.heading, job.elevation}, s), s);
       return 1;
     }
     case RenderMode::Equirect: {
-      writeFrame(dir, vp.id + "_equirect", renderEquirect(r, x, y, z, s.width, s.height, s), s);
+      writeFrame(dir, vp.id + "_equirect", renderEquirect(r, vp.position, s.width, s.height, s), s);
       return 6;
     }
     case RenderMode::Skybox: {
@@ -151,7 +150,7 @@ std::string renderSnapshotFile(Renderer& r, std::shared_ptr<const scene::Scene> 
     const navgraph::Viewpoint& c = *list[k].viewpoint;
     cands.push_back({int(k) + 1, Eigen::Vector3d(c.position.x(), c.position.y(), c.floorHeight()), c.id});
   }
-  const CameraPose pose{v.position.x(), v.position.y(), v.position.z(), heading, 0.0};
+  const CameraPose pose{v.position, heading, 0.0};
   const std::string file = joinPath(dir, v.id + "_snapshot.png");
   writeImage(file, makeSnapshot(r, std::move(scene), pose, settings, cands, options));
   return file;

@@ -60,10 +60,10 @@ std::string snapshotKindName(SnapshotKind kind) { return kind == SnapshotKind::V
 namespace {
 
 // The camera centre of a pose (the one place that reads CameraPose's coordinates).
-Eigen::Vector3d centreOf(const CameraPose& pose) { return {pose.x, pose.y, pose.z}; }
+Eigen::Vector3d centreOf(const CameraPose& pose) { return pose.position; }
 
 // A unit world direction for a heading and an elevation, as the panorama functions take it.
-std::array<double, 3> directionOf(double heading, double elevation) {
+Eigen::Vector3d directionOf(double heading, double elevation) {
   return {std::sin(heading) * std::cos(elevation), std::cos(heading) * std::cos(elevation), std::sin(elevation)};
 }
 
@@ -150,9 +150,7 @@ cv::Mat renderViewPanel(Renderer& renderer, const CameraPose& pose, const Render
 
   // 3. Numbers at the visible heads.
   const CameraBasis basis = cameraBasis(pose.heading, pose.elevation);
-  const Eigen::Vector3d fwd(basis.forward[0], basis.forward[1], basis.forward[2]);
-  const Eigen::Vector3d right(basis.right[0], basis.right[1], basis.right[2]);
-  const Eigen::Vector3d up(basis.up[0], basis.up[1], basis.up[2]);
+  const Eigen::Vector3d &fwd = basis.forward, &right = basis.right, &up = basis.up;
   const double tanV = std::tan(s.vfov / 2.0), tanH = tanV * double(w) / double(h);
   for (size_t i = 0; i < candidates.size(); ++i) {
     const SnapshotCandidate& c = candidates[i];
@@ -256,7 +254,7 @@ cv::Mat renderStrip(Renderer& renderer, const CameraPose& pose, const RenderSett
   cs.rgb = true;
   cs.semantic = true;
   cs.depth = false;
-  const CubeMap cube = renderCubeMap(renderer, centre.x(), centre.y(), centre.z(), std::max(16, W / 4), cs);
+  const CubeMap cube = renderCubeMap(renderer, centre, std::max(16, W / 4), cs);
   auto headingAt = [&](double x) { return pose.heading + 2 * kPi * (x + 0.5) / W - kPi; };
   auto elevationAt = [&](double y) { return options.stripTop - band * (y + 0.5) / H; };
   cv::Mat strip(H, W, CV_8UC3);
@@ -265,7 +263,7 @@ cv::Mat renderStrip(Renderer& renderer, const CameraPose& pose, const RenderSett
     auto* row = strip.ptr<cv::Vec3b>(y);
     for (int x = 0; x < W; ++x) {
       const auto c = sampleCubeRgb(cube, directionOf(headingAt(x), e));
-      row[x] = cv::Vec3b(uint8_t(std::lround(c[2])), uint8_t(std::lround(c[1])), uint8_t(std::lround(c[0])));
+      row[x] = cv::Vec3b(uint8_t(std::lround(c.z())), uint8_t(std::lround(c.y())), uint8_t(std::lround(c.x())));
     }
   }
   // The current view's horizontal extent and the directions around.

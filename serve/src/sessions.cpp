@@ -409,7 +409,7 @@ struct SessionManager::Impl {
     renderer::RenderSettings rs;
     rs.width = o.viewWidth;
     rs.height = o.viewHeight;
-    const renderer::CameraPose pose{v.position.x(), v.position.y(), v.position.z(), a.heading, 0.0};
+    const renderer::CameraPose pose{v.position, a.heading, 0.0};
     std::lock_guard<std::mutex> lock(renderMutex);
     const auto img = renderer::makeSnapshot(*backend, sceneOf(g.scan()), pose, rs, marks, {}, &a.layout);
     a.jpeg = renderer::encodeImage(img, ".jpg", 88);
@@ -724,7 +724,7 @@ bool SessionManager::panorama(const std::string& id, std::string& jpeg) {
   impl_->backend->setScene(impl_->sceneOf(g.scan()));
   renderer::RenderSettings rs;
   const int w = impl_->o.panoramaWidth;
-  const auto frame = renderer::renderEquirect(*impl_->backend, v.position.x(), v.position.y(), v.position.z(), w, w / 2, rs);
+  const auto frame = renderer::renderEquirect(*impl_->backend, v.position, w, w / 2, rs);
   jpeg = renderer::encodeImage(frame.rgb, ".jpg", 85);
   return true;
 }

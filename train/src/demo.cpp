@@ -88,11 +88,11 @@ void runDemo(const DemoOptions& d) {
     const Viewpoint& vp = graphs->get(first.scan).viewpoint(graphs->get(first.scan).index(first.path[0]));
     const std::string dir = joinPath(d.out, "renders");
     RenderSettings s;
-    const auto views = renderDiscretizedViews(*r, vp.position.x(), vp.position.y(), vp.position.z(), s);
+    const auto views = renderDiscretizedViews(*r, vp.position, s);
     for (size_t i = 0; i < views.size(); ++i) {
       writeImage(joinPath(dir, vp.id + "_" + std::to_string(i) + ".jpg"), views[i].rgb);
     }
-    const Frame pano = renderEquirect(*r, vp.position.x(), vp.position.y(), vp.position.z(), 2048, 1024, s);
+    const Frame pano = renderEquirect(*r, vp.position, 2048, 1024, s);
     writeImage(joinPath(dir, vp.id + "_equirect.jpg"), pano.rgb);
     // What a person sees when the agent asks at the start: every candidate of the start,
     // numbered, in the panoramic strip above the view (features::renderSnapshotFile).
