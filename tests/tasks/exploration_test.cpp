@@ -147,6 +147,56 @@ TEST(Exploration, InteractionLogRoundTripsAndNamesBadLines) {
   EXPECT_NE(messageOf<FormatError>([&] { parseInteractionLog(badStep, "x.jsonl"); }).find("'step'"), std::string::npos);
 }
 
+// A person's record (justask serve): answer times, "I don't know", who answered, the session.
+TEST(Exploration, APersonsRecordKeepsAnswerTimesAndTheSession) {
+  InteractionRecord r;
+  r.instrId = "7_0";
+  r.scan = "house1";
+  r.instruction = "go";
+  r.policy = "mc";
+  r.answeredBy = "person";
+  r.session = "0123456789abcdef";
+  r.states = {{"a", 0.5, 0}, {"b", 1.0, 0}};
+  r.reachedGoal = true;
+  InteractionQuestion q;
+  q.step = 0;
+  q.viewpoint = "a";
+  q.answer = "b";
+  q.answerLabel = 2;
+  q.answerSeconds = 3.25;
+  r.questions.push_back(q);
+  q.step = 1;
+  q.viewpoint = "b";
+  q.answerLabel = -1;
+  q.answerSeconds = 0.5;
+  q.dontKnow = true;
+  r.questions.push_back(q);
+  const std::string line = interactionToJson(r);
+  EXPECT_NE(line.find("\"answer_seconds\":3.25"), std::string::npos) << line;
+  const auto back = parseInteractionLog(line + "\n", "person.jsonl");
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(back[0].answeredBy, "person");
+  EXPECT_EQ(back[0].session, "0123456789abcdef");
+  ASSERT_EQ(back[0].questions.size(), 2u);
+  EXPECT_DOUBLE_EQ(back[0].questions[0].answerSeconds, 3.25);
+  EXPECT_FALSE(back[0].questions[0].dontKnow);
+  EXPECT_TRUE(back[0].questions[1].dontKnow);
+  EXPECT_EQ(back[0].questions[1].answerLabel, -1);
+  // An oracle's record has none of these keys.
+  InteractionRecord o = r;
+  o.answeredBy.clear();
+  o.session.clear();
+  for (auto& oq : o.questions) oq.answerSeconds = -1, oq.dontKnow = false;
+  const std::string plain = interactionToJson(o);
+  for (const char* key : {"answer_seconds", "dont_know", "answered_by", "session"}) {
+    EXPECT_EQ(plain.find(key), std::string::npos) << key;
+  }
+  EXPECT_THROW(parseInteractionLog(R"({"instr_id":"1_0","scan":"s","instruction":"i","states":[{"viewpoint":"a","heading":0}],)"
+                                   R"("questions":[{"step":0,"viewpoint":"a","answer":"a","dont_know":"no"}]})",
+                                   "bad.jsonl"),
+               FormatError);
+}
+
 TEST(Exploration, AugmentedTasksAreTheTraversedPaths) {
   const std::vector<InteractionRecord> log = {sampleRecord("1_0", {"a", "b", "b", "a", "c"}, true),
                                               sampleRecord("2_0", {"a", "b", "c"}, false),  // missed the goal
