@@ -19,8 +19,27 @@ Simulator::Simulator(std::shared_ptr<const NavGraphSet> graphs, SimulatorConfig 
     : graphs_(std::move(graphs)), config_(config), rng_(config.seed) {
   config_.validate();
   if (!graphs_ || graphs_->size() == 0) throw InvalidArgument("simulator needs at least one graph");
-  cosHalfHfov_ = config_.camera.cosHalfHfov();
+  updateFovFilter();
   states_.resize(size_t(config_.batchSize));
+}
+
+void Simulator::updateFovFilter() {
+  // Unrestricted navigation: a threshold below every cosine keeps every candidate.
+  cosHalfHfov_ = config_.restrictedNavigation ? config_.camera.cosHalfHfov() : -2.0;
+}
+
+void Simulator::setCamera(const CameraConfig& camera) {
+  camera.validate();
+  config_.camera = camera;
+  updateFovFilter();
+}
+
+void Simulator::setElevationLimits(double minElevation, double maxElevation) {
+  SimulatorConfig c = config_;
+  c.minElevation = minElevation;
+  c.maxElevation = maxElevation;
+  c.validate();
+  config_ = c;
 }
 
 void Simulator::checkSize(size_t n, const char* what) const {

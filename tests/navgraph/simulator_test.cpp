@@ -152,6 +152,27 @@ TEST(Simulator, WiderCameraSeesMore) {
   EXPECT_EQ(ids(sim.getState()[0]), (std::vector<std::string>{"b", "c", "d"}));
 }
 
+TEST(Simulator, CameraChangesAndUnrestrictedNavigation) {
+  SimulatorConfig cfg;
+  cfg.discretized = true;
+  Simulator sim(fixtures::lineSet(), cfg);
+  sim.newEpisode({"line"}, {"b"}, {0.0}, {0.0});
+  EXPECT_EQ(ids(sim.getState()[0]), (std::vector<std::string>{"b", "c"}));
+  // MatterSim's camera setters act after initialize(): the next state sees the wider camera.
+  sim.setCamera({1920, 480, kPi / 3.0});
+  sim.makeAction(0, 0, 0.0, 0.0);
+  EXPECT_EQ(ids(sim.getState()[0]), (std::vector<std::string>{"b", "c", "d"}));
+  EXPECT_THROW(sim.setCamera({0, 480, 1.0}), InvalidArgument);
+  EXPECT_THROW(sim.setElevationLimits(0.5, -0.5), InvalidArgument);
+  // setRestrictedNavigation(false): every unobstructed included neighbour, behind included.
+  cfg.restrictedNavigation = false;
+  Simulator all(fixtures::lineSet(), cfg);
+  all.newEpisode({"line"}, {"b"}, {0.0}, {0.0});
+  std::vector<std::string> got = ids(all.getState()[0]);
+  std::sort(got.begin() + 1, got.end());
+  EXPECT_EQ(got, (std::vector<std::string>{"b", "a", "c", "d"}));
+}
+
 // Checks one state against an independent double-precision reading of the rules: the set of
 // navigable viewpoints, the order, and the robot-relative coordinates reconstructing each
 // target position.

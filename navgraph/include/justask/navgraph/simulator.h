@@ -21,6 +21,9 @@ struct SimulatorConfig {
   bool discretized = false;     ///< 36-view mode: 30-degree steps, snapped angles
   double minElevation = -0.94;  ///< radians, continuous mode only
   double maxElevation = 0.94;   ///< radians, continuous mode only
+  /// MatterSim's setRestrictedNavigation: only viewpoints within the horizontal FOV are
+  /// navigable (true, the default); false offers every unobstructed included neighbour.
+  bool restrictedNavigation = true;
   int batchSize = 1;            ///< number of parallel episodes
   uint64_t seed = 1;            ///< for newRandomEpisode
   /// Throws InvalidArgument naming the bad setting.
@@ -44,6 +47,12 @@ class Simulator {
   Simulator(std::shared_ptr<const NavGraphSet> graphs, SimulatorConfig config);
 
   const SimulatorConfig& config() const { return config_; }
+  /// Changes the camera (what the FOV filter sees) from the next newEpisode / makeAction on,
+  /// as MatterSim's camera setters do after initialize(). Throws InvalidArgument.
+  void setCamera(const CameraConfig& camera);
+  /// Changes the continuous-mode elevation limits (radians) from the next state on.
+  /// Throws InvalidArgument unless finite with min <= max.
+  void setElevationLimits(double minElevation, double maxElevation);
   int batchSize() const { return config_.batchSize; }
 
   /// Starts one episode per batch item. Every vector has batchSize entries; angles in
@@ -65,6 +74,7 @@ class Simulator {
   const NavGraphSet& graphs() const { return *graphs_; }
 
  private:
+  void updateFovFilter();
   void checkSize(size_t n, const char* what) const;
   void checkAction(size_t i, int index, double dHeading, double dElevation) const;
   void setHeadingElevation(SimState& s, double heading, double elevation) const;
