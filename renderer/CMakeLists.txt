@@ -13,6 +13,7 @@ add_library(justask_renderer STATIC
   src/embree_renderer.cpp
   src/panorama.cpp
   src/snapshot.cpp
+  src/skybox_view.cpp
 )
 target_include_directories(justask_renderer PUBLIC include PRIVATE src)
 target_link_libraries(justask_renderer

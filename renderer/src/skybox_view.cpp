@@ -1,0 +1,200 @@
+#include "justask/renderer/skybox_view.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "justask/core/error.h"
+#include "justask/core/file_util.h"
+#include "justask/renderer/camera.h"
+#include "justask/renderer/panorama.h"
+
+namespace justask::renderer {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string smallName(const std::string& pano) { return pano + "_skybox_small.jpg"; }
+std::string faceName(const std::string& pano, int k) { return pano + "_skybox" + std::to_string(k) + "_sami.jpg"; }
+
+cv::Mat readOrThrow(const std::string& path, int flags) {
+  if (!fs::exists(path)) throw IoError("skybox image not found: " + path);
+  cv::Mat m = cv::imread(path, flags);
+  if (m.empty()) throw IoError("cannot read skybox image: " + path);
+  return m;
+}
+
+// A BGR face image (OpenCV) into RGB texels of GL face skyboxGlFace(k).
+void storeFace(SkyboxTextures& sky, int k, const cv::Mat& bgr) {
+  std::vector<uint8_t>& t = sky.rgb[size_t(skyboxGlFace(k))];
+  const int n = sky.size;
+  t.resize(size_t(n) * size_t(n) * 3);
+  for (int r = 0; r < n; ++r) {
+    const uint8_t* src = bgr.ptr<uint8_t>(r);
+    uint8_t* dst = &t[size_t(r) * size_t(n) * 3];
+    for (int c = 0; c < n; ++c) {
+      dst[3 * c] = src[3 * c + 2];
+      dst[3 * c + 1] = src[3 * c + 1];
+      dst[3 * c + 2] = src[3 * c];
+    }
+  }
+}
+
+}  // namespace
+
+bool hasSkybox(const std::string& dir, const std::string& pano) {
+  if (fs::exists(joinPath(dir, smallName(pano)))) return true;
+  for (int k = 0; k < 6; ++k) {
+    if (!fs::exists(joinPath(dir, faceName(pano, k)))) return false;
+  }
+  return true;
+}
+
+SkyboxTextures loadSkyboxTextures(const std::string& dir, const std::string& pano,
+                                  const std::array<double, 9>& rotation, bool depth) {
+  SkyboxTextures sky;
+  sky.rotation = rotation;
+  const std::string small = joinPath(dir, smallName(pano));
+  if (fs::exists(small) || !fs::exists(joinPath(dir, faceName(pano, 0)))) {
+    const cv::Mat img = readOrThrow(small, cv::IMREAD_COLOR);
+    if (img.cols != 6 * img.rows) {
+      throw InvalidArgument(small + ": a small skybox is six square faces side by side, got " +
+                            std::to_string(img.cols) + "x" + std::to_string(img.rows));
+    }
+    sky.size = img.rows;
+    for (int k = 0; k < 6; ++k) storeFace(sky, k, img(cv::Rect(k * sky.size, 0, sky.size, sky.size)));
+  } else {
+    for (int k = 0; k < 6; ++k) {
+      const std::string path = joinPath(dir, faceName(pano, k));
+      const cv::Mat img = readOrThrow(path, cv::IMREAD_COLOR);
+      if (img.cols != img.rows || (k > 0 && img.rows != sky.size)) {
+        throw InvalidArgument(path + ": skybox faces must be square and of one size, got " +
+                              std::to_string(img.cols) + "x" + std::to_string(img.rows));
+      }
+      sky.size = img.rows;
+      storeFace(sky, k, img);
+    }
+  }
+  if (depth) {
+    const std::string path = joinPath(dir, pano + "_skybox_depth_small.png");
+    const cv::Mat img = readOrThrow(path, cv::IMREAD_UNCHANGED);
+    if (img.type() != CV_16UC1 || img.cols != 6 * img.rows) {
+      throw InvalidArgument(path + ": a depth skybox is six square 16-bit faces side by side");
+    }
+    sky.depthSize = img.rows;
+    const int n = sky.depthSize;
+    for (int k = 0; k < 6; ++k) {
+      std::vector<uint16_t>& t = sky.depth[size_t(skyboxGlFace(k))];
+      t.resize(size_t(n) * size_t(n));
+      for (int r = 0; r < n; ++r) {
+        const uint16_t* src = img.ptr<uint16_t>(r) + k * n;
+        std::copy(src, src + n, &t[size_t(r) * size_t(n)]);
+      }
+    }
+  }
+  return sky;
+}
+
+namespace {
+
+// Texel coordinates of a cube-map lookup (OpenGL's face selection, GL_CLAMP_TO_EDGE, linear).
+struct Tap {
+  int face;
+  int i0, i1, j0, j1;  // clamped texel columns / rows
+  float a, b;          // weights of i1 and j1
+};
+
+inline Tap lookup(float dx, float dy, float dz, int n) {
+  const float ax = std::fabs(dx), ay = std::fabs(dy), az = std::fabs(dz);
+  Tap t;
+  float sc, tc, ma;
+  if (ax >= ay && ax >= az) {
+    ma = ax;
+    if (dx > 0) t.face = 0, sc = -dz, tc = -dy;
+    else t.face = 1, sc = dz, tc = -dy;
+  } else if (ay >= az) {
+    ma = ay;
+    if (dy > 0) t.face = 2, sc = dx, tc = dz;
+    else t.face = 3, sc = dx, tc = -dz;
+  } else {
+    ma = az;
+    if (dz > 0) t.face = 4, sc = dx, tc = -dy;
+    else t.face = 5, sc = -dx, tc = -dy;
+  }
+  const float half = 0.5f / ma;
+  const float u = (sc * half + 0.5f) * float(n) - 0.5f;
+  const float v = (tc * half + 0.5f) * float(n) - 0.5f;
+  const float fu = std::floor(u), fv = std::floor(v);
+  t.a = u - fu;
+  t.b = v - fv;
+  const int iu = int(fu), iv = int(fv);
+  t.i0 = std::clamp(iu, 0, n - 1);
+  t.i1 = std::clamp(iu + 1, 0, n - 1);
+  t.j0 = std::clamp(iv, 0, n - 1);
+  t.j1 = std::clamp(iv + 1, 0, n - 1);
+  return t;
+}
+
+}  // namespace
+
+void renderSkyboxView(const SkyboxTextures& sky, double heading, double elevation, int width, int height,
+                      double vfov, uint8_t* bgr, uint16_t* depth) {
+  RenderSettings s;
+  s.width = width;
+  s.height = height;
+  s.vfov = vfov;
+  s.validate();
+  if (sky.size <= 0) throw InvalidArgument("skybox has no RGB faces");
+  if (depth && !sky.hasDepth()) throw InvalidArgument("depth requested from a skybox loaded without depth");
+  // Pixel rays are linear in the pixel position: ray(x, y) = r0 + x rx + y ry (pixel centres).
+  const CameraBasis basis = cameraBasis(heading, elevation);
+  const auto r0 = pixelRay(basis, s, 0.5, 0.5);
+  const auto r1 = pixelRay(basis, s, 1.5, 0.5);
+  const auto r2 = pixelRay(basis, s, 0.5, 1.5);
+  // Texture direction of world direction w: d = -R^T w.
+  const auto& R = sky.rotation;
+  auto toTexture = [&](const auto& w) {  // w: the renderer's 3-vector type
+    std::array<double, 3> d;
+    for (int j = 0; j < 3; ++j) d[size_t(j)] = -(R[size_t(j)] * w[0] + R[size_t(3 + j)] * w[1] + R[size_t(6 + j)] * w[2]);
+    return d;
+  };
+  const auto d0 = toTexture(r0);
+  const auto dr1 = toTexture(r1), dr2 = toTexture(r2);
+  const double dxs[3] = {dr1[0] - d0[0], dr1[1] - d0[1], dr1[2] - d0[2]};
+  const double dys[3] = {dr2[0] - d0[0], dr2[1] - d0[1], dr2[2] - d0[2]};
+  const int n = sky.size, nd = sky.depthSize;
+  for (int y = 0; y < height; ++y) {
+    const double rowX = d0[0] + y * dys[0], rowY = d0[1] + y * dys[1], rowZ = d0[2] + y * dys[2];
+    uint8_t* out = bgr + size_t(y) * size_t(width) * 3;
+    for (int x = 0; x < width; ++x) {
+      const float dx = float(rowX + x * dxs[0]), dy = float(rowY + x * dxs[1]), dz = float(rowZ + x * dxs[2]);
+      const Tap t = lookup(dx, dy, dz, n);
+      const uint8_t* tex = sky.rgb[size_t(t.face)].data();
+      const uint8_t* p00 = tex + (size_t(t.j0) * size_t(n) + size_t(t.i0)) * 3;
+      const uint8_t* p01 = tex + (size_t(t.j0) * size_t(n) + size_t(t.i1)) * 3;
+      const uint8_t* p10 = tex + (size_t(t.j1) * size_t(n) + size_t(t.i0)) * 3;
+      const uint8_t* p11 = tex + (size_t(t.j1) * size_t(n) + size_t(t.i1)) * 3;
+      const float w00 = (1 - t.a) * (1 - t.b), w01 = t.a * (1 - t.b), w10 = (1 - t.a) * t.b, w11 = t.a * t.b;
+      for (int c = 0; c < 3; ++c) {
+        const float v = w00 * p00[c] + w01 * p01[c] + w10 * p10[c] + w11 * p11[c];
+        out[3 * x + 2 - c] = uint8_t(std::min(255.0f, v + 0.5f));
+      }
+      if (depth) {
+        const Tap q = nd == n ? t : lookup(dx, dy, dz, nd);
+        const uint16_t* dt = sky.depth[size_t(q.face)].data();
+        const float v = (1 - q.a) * (1 - q.b) * dt[size_t(q.j0) * size_t(nd) + size_t(q.i0)] +
+                        q.a * (1 - q.b) * dt[size_t(q.j0) * size_t(nd) + size_t(q.i1)] +
+                        (1 - q.a) * q.b * dt[size_t(q.j1) * size_t(nd) + size_t(q.i0)] +
+                        q.a * q.b * dt[size_t(q.j1) * size_t(nd) + size_t(q.i1)];
+        // MatterSim's shader: euclidean * cos(angle to the optical axis) = z-depth.
+        const float scale = 1.0f / std::sqrt(dx * dx + dy * dy + dz * dz);
+        depth[size_t(y) * size_t(width) + size_t(x)] = uint16_t(std::min(65535.0f, v * scale + 0.5f));
+      }
+    }
+  }
+}
+
+}  // namespace justask::renderer

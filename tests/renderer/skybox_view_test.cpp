@@ -1,0 +1,72 @@
+#include "justask/renderer/skybox_view.h"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "justask/core/error.h"
+#include "justask/renderer/panorama.h"
+
+namespace justask::renderer {
+namespace {
+
+// A skybox of random texels, by GL face (as loadSkyboxTextures stores them).
+SkyboxTextures randomSkybox(int n, const std::array<double, 9>& rotation, bool depth) {
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> byte(0, 255), dist(1000, 60000);
+  SkyboxTextures sky;
+  sky.size = n;
+  sky.rotation = rotation;
+  for (auto& f : sky.rgb) {
+    f.resize(size_t(n) * size_t(n) * 3);
+    for (auto& v : f) v = uint8_t(byte(rng));
+  }
+  if (depth) {
+    sky.depthSize = n;
+    for (auto& f : sky.depth) {
+      f.resize(size_t(n) * size_t(n));
+      for (auto& v : f) v = uint16_t(dist(rng));
+    }
+  }
+  return sky;
+}
+
+// A 1x1 view looks exactly along its forward direction: at a texel centre it shows that texel.
+TEST(SkyboxView, ShowsTheTexelMatterSimMapsToEachWorldDirection) {
+  const int n = 8;
+  for (const auto& rotation : {kSkyboxCanonicalPose, std::array<double, 9>{1, 0, 0, 0, 1, 0, 0, 0, 1},
+                               std::array<double, 9>{0, 1, 0, -1, 0, 0, 0, 0, 1}}) {
+    const SkyboxTextures sky = randomSkybox(n, rotation, true);
+    for (int k = 0; k < 6; ++k) {
+      for (int j = 1; j < n - 1; j += 3) {
+        for (int i = 1; i < n - 1; i += 2) {
+          const auto w = skyboxFaceDirection(k, rotation, n, i + 0.5, j + 0.5);
+          const double h = std::atan2(w[0], w[1]), e = std::atan2(w[2], std::hypot(w[0], w[1]));
+          uint8_t bgr[3];
+          uint16_t depth = 0;
+          renderSkyboxView(sky, h, e, 1, 1, 0.5, bgr, &depth);
+          const int face = skyboxGlFace(k);
+          const uint8_t* texel = &sky.rgb[size_t(face)][(size_t(j) * n + size_t(i)) * 3];
+          EXPECT_EQ(bgr[0], texel[2]) << "skybox face " << k << " texel " << i << "," << j;
+          EXPECT_EQ(bgr[1], texel[1]);
+          EXPECT_EQ(bgr[2], texel[0]);
+          // On the optical axis z-depth equals the euclidean distance.
+          EXPECT_NEAR(depth, sky.depth[size_t(face)][size_t(j) * n + size_t(i)], 1);
+        }
+      }
+    }
+  }
+}
+
+TEST(SkyboxView, BadInputGivesClearErrors) {
+  const SkyboxTextures sky = randomSkybox(4, kSkyboxCanonicalPose, false);
+  uint8_t bgr[12];
+  uint16_t depth[4];
+  EXPECT_THROW(renderSkyboxView(sky, 0, 0, 2, 2, 1.0, bgr, depth), InvalidArgument);  // no depth loaded
+  EXPECT_THROW(renderSkyboxView(sky, 0, 0, 0, 2, 1.0, bgr, nullptr), InvalidArgument);
+  EXPECT_THROW(loadSkyboxTextures("/nonexistent", "pano", kSkyboxCanonicalPose, false), IoError);
+}
+
+}  // namespace
+}  // namespace justask::renderer
