@@ -42,6 +42,11 @@ if(JUSTASK_TORCH)
   add_subdirectory(bench)
   add_subdirectory(app)
 endif()
+# The Python modules (MatterSim, justask): pybind11, beside app/ (docs/PYTHON.md).
+option(JUSTASK_PYTHON "Build the Python modules (pybind11)" ON)
+if(JUSTASK_PYTHON)
+  add_subdirectory(python)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)

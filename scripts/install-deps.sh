@@ -19,6 +19,8 @@ PACKAGES=(
   libtorch-dev libopenblas0-pthread
   # test helpers run with /usr/bin/python3
   python3-onnx python3-numpy python3-h5py
+  # the Python modules (python/) and their tests
+  pybind11-dev python3-dev python3-pytest
 )
 
 missing=()

@@ -38,3 +38,19 @@ if(JUSTASK_TORCH)
   justask_module_tests(train justask_train)
   justask_module_tests(app justask_train)
 endif()
+
+# The Python modules' tests (python/tests, pytest with JUSTASK_PYTHON's interpreter): the batch
+# MatterSim API, the v0.1 API (its own PYTHONPATH) and the justask package.
+if(TARGET mattersim_batch)
+  foreach(suite mattersim mattersim_v01 justask)
+    set(path ${JUSTASK_PYTHON_DIR})
+    if(suite STREQUAL "mattersim_v01")
+      set(path "${JUSTASK_PYTHON_DIR}/v01:${JUSTASK_PYTHON_DIR}")
+    endif()
+    add_test(NAME python.${suite}
+             COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                     ${PROJECT_SOURCE_DIR}/python/tests/test_${suite}.py)
+    set_tests_properties(python.${suite} PROPERTIES TIMEOUT 600
+      ENVIRONMENT "PYTHONPATH=${path};JUSTASK_BINARY=${JUSTASK_PROGRAM};JUSTASK_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  endforeach()
+endif()

@@ -18,10 +18,11 @@ namespace fs = std::filesystem;
 namespace {
 
 // Module folders, bottom to top. bench and app are both top level: bench may include
-// anything below app, app may include bench.
+// anything below app, app may include bench. python (the pybind11 modules) sits beside app:
+// it may include every library module but not app; nothing includes it.
 const std::vector<std::string>& modules() {
-  static const std::vector<std::string> kModules = {"core",     "scene",    "navgraph", "tasks", "renderer",
-                                                    "features", "agent",    "train",    "bench", "app"};
+  static const std::vector<std::string> kModules = {"core",  "scene", "navgraph", "tasks", "renderer", "features",
+                                                    "agent", "train", "bench",    "app",   "python"};
   return kModules;
 }
 
@@ -37,6 +38,7 @@ int layerOf(const std::string& module) {
 // (callers hand it plain positions and labels), and navgraph knows no tasks.
 bool mayInclude(const std::string& module, const std::string& other) {
   if (module == "renderer" && (other == "navgraph" || other == "tasks")) return false;
+  if (module == "python" && other == "app") return false;
   return layerOf(other) <= layerOf(module);
 }
 
@@ -261,6 +263,8 @@ void writeCleanTree(FakeTree& t) {
   t.write("bench/sim_bench.cpp", "#include \"justask/train/loop.h\"\n#include \"justask/bench/b.h\"\n");
   t.write("app/main.cpp", "#include \"justask/bench/sim_bench.h\"\n#include \"justask/train/loop.h\"\n"
                           "#include \"commands.h\"\n");
+  t.write("python/src/m.cpp", "#include \"justask/features/f.h\"\n#include \"justask/navgraph/g.h\"\n"
+                              "#include <pybind11/pybind11.h>\n");
   // Not a module folder and not a source file: never scanned.
   t.write("tests/app/cli_test.cpp", "#include \"justask/app/x.h\"\n#include <torch/torch.h>\n");
   t.write("core/README.md", "#include \"justask/app/x.h\"\n");
@@ -289,9 +293,13 @@ TEST(Layering, FakeTreeWithViolationsIsReported) {
   t.write("scene/src/draw.cpp", "#include \"GL/gl.h\"\n#include <embree3/rtcore.h>\n");
   t.write("navgraph/src/rays.cpp", "#include <embree3/rtcore.h>\n");
   t.write("features/src/t.cc", "#include <ATen/Tensor.h>\n");
+  t.write("python/src/p.cpp", "#include \"justask/app/commands.h\"\n");
+  t.write("app/py.cpp", "#include \"justask/python/m.h\"\n");
   const auto findings = findUpwardIncludes(t.root());
   const std::string all = joinLines(findings);
-  EXPECT_EQ(findings.size(), 7u) << all;
+  EXPECT_EQ(findings.size(), 9u) << all;
+  EXPECT_TRUE(contains(findings, "python/src/p.cpp:1: includes justask/app (python does not depend on app)")) << all;
+  EXPECT_TRUE(contains(findings, "app/py.cpp:1: includes justask/python (layer above app)")) << all;
   EXPECT_TRUE(contains(findings, "navgraph/src/x.cpp:3: includes justask/agent (layer above navgraph)")) << all;
   EXPECT_TRUE(contains(findings, "navgraph/src/x.cpp:4: includes <torch/torch.h>")) << all;
   EXPECT_TRUE(contains(findings, "core/include/justask/core/bad.h:2: includes justask/scene (layer above core)"))

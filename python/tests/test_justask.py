@@ -1,0 +1,110 @@
+"""The justask package: graphs, rendering, features, procedural data and metrics."""
+
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+
+import justask
+from conftest import start_viewpoint
+
+
+def test_graph(graph):
+    n = len(graph)
+    assert graph.positions.shape == (n, 3) and graph.poses.shape == (n, 4, 4)
+    np.testing.assert_allclose(graph.poses[:, :3, 3], graph.positions)
+    pairs, weights = graph.edges
+    assert pairs.shape[1] == 2 and len(weights) == len(pairs) and (weights > 0).all()
+    a, b = pairs[0]
+    assert graph.distance(int(a), int(b)) == pytest.approx(weights[0])
+    vp = start_viewpoint(graph)
+    far = max((v for v, inc in zip(graph.viewpoint_ids, graph.included) if inc),
+              key=lambda v: graph.distance(vp, v) if math.isfinite(graph.distance(vp, v)) else -1)
+    path = graph.shortest_path(vp, far)
+    assert path[0] == vp and path[-1] == far
+    hops = sum(graph.distance(p, q) for p, q in zip(path, path[1:]))
+    assert hops == pytest.approx(graph.distance(vp, far))
+    d = graph.distances()
+    assert d.shape == (n, n) and d[graph.index(vp), graph.index(far)] == pytest.approx(hops)
+    nav = graph.navigable(vp, 0.0, 0.0)
+    assert nav[0][0] == vp and nav[0][1:] == (0.0, 0.0, 0.0)
+    with pytest.raises(KeyError, match="nowhere"):
+        graph.index("nowhere")
+
+
+def test_render_views_equirect_depth_semantics(dataset, graph):
+    r = justask.Renderer()
+    r.set_scene(os.path.join(dataset, "scans", graph.scan, graph.scan + ".glb"))
+    p = graph.positions[graph.index(start_viewpoint(graph))]
+    one = r.render(p, math.pi / 2, 0.0, width=64, height=48, depth=True, semantic=True)
+    assert one["rgb"].shape == (48, 64, 3) and one["rgb"].dtype == np.uint8
+    assert one["depth"].shape == (48, 64) and one["depth"].dtype == np.float32
+    assert one["depth"].max() > 0.3  # metres: walls are around
+    assert one["category"].shape == (48, 64) and one["category"].max() > 0
+    assert justask.colorize_labels(one["category"]).shape == (48, 64, 3)
+    views = r.render_views(p, width=32, height=24)
+    assert views["rgb"].shape == (36, 24, 32, 3)
+    # View 15 of the panorama is heading 90 degrees at the horizon.
+    v15 = r.render(p, justask.view_heading(15), justask.view_elevation(15), width=32, height=24)
+    np.testing.assert_array_equal(views["rgb"][15], v15["rgb"])
+    eq = r.render_equirect(p, width=128, height=64, depth=True)
+    assert eq["rgb"].shape == (64, 128, 3) and eq["depth"].shape == (64, 128)
+    sky = r.render_skybox(graph.poses[graph.index(start_viewpoint(graph))], size=32)
+    assert sky["rgb"].shape == (6, 32, 32, 3)
+
+
+def test_feature_stores_round_trip(tmp_path):
+    rng = np.random.default_rng(1)
+    feats = {"scanA_vp1": rng.random((36, 8), dtype=np.float32),
+             ("scanB", "vp2"): rng.random((36, 8), dtype=np.float32)}
+    for name in ("f.tsv", "f.h5"):
+        path = str(tmp_path / name)
+        justask.write_features(path, feats)
+        back = justask.read_features(path)
+        assert sorted(back) == ["scanA_vp1", "scanB_vp2"]
+        np.testing.assert_array_equal(back["scanA_vp1"], feats["scanA_vp1"])
+        np.testing.assert_array_equal(back["scanB_vp2"], feats[("scanB", "vp2")])
+    with pytest.raises(ValueError):
+        justask.write_features(str(tmp_path / "g.tsv"), {"a_b": np.zeros((35, 8), np.float32)})
+
+
+def test_feature_extractor(dataset, graph):
+    try:
+        x = justask.FeatureExtractor(batch=4, threads=1)
+    except OSError as e:
+        pytest.skip("no default CNN: %s" % e)
+    r = justask.Renderer()
+    r.set_scene(os.path.join(dataset, "scans", graph.scan, graph.scan + ".glb"))
+    views = r.render_views(graph.positions[0], width=64, height=48)["rgb"][:4]
+    f = x.extract(views)
+    assert f.shape == (4, x.dim) and f.dtype == np.float32 and np.isfinite(f).all()
+
+
+def test_generate_house(tmp_path):
+    out = str(tmp_path / "house.glb")
+    h = justask.generate_house(seed=3, out=out, furnish=False)
+    assert h["rooms"] >= 6 and h["positions"].shape[1] == 3 and os.path.getsize(out) > 0
+    assert h["triangles_index"].shape == (h["triangles"], 3)
+
+
+def test_evaluate_shortest_paths_succeed(dataset, connectivity):
+    tasks = os.path.join(dataset, "tasks", "R2R_val_unseen.json")
+    with open(tasks) as f:
+        items = json.load(f)
+    trajs = []
+    for t in items:
+        g = justask.load_graph(os.path.join(connectivity, t["scan"] + "_connectivity.json"))
+        path = g.shortest_path(t["path"][0], t["path"][-1])
+        for k in range(len(t["instructions"])):
+            trajs.append({"instr_id": "%s_%d" % (t["path_id"], k),
+                          "trajectory": [[v, 0.0, 0.0] for v in path]})
+    summary, episodes = justask.evaluate(connectivity, tasks, trajs)
+    assert summary["episodes"] == len(trajs) == len(episodes)
+    assert summary["success_rate"] == 1.0 and summary["nav_error"] == 0.0
+    assert summary["spl"] == pytest.approx(1.0) and summary["ndtw"] == pytest.approx(1.0)
+    # Staying at the start fails wherever the goal is more than 3 m away.
+    stay = [{"instr_id": t["instr_id"], "trajectory": t["trajectory"][:1]} for t in trajs]
+    summary, _ = justask.evaluate(connectivity, tasks, stay)
+    assert summary["success_rate"] < 1.0 and summary["trajectory_length"] == 0.0
