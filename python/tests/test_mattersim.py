@@ -301,3 +301,52 @@ def test_readme_example_runs(dataset, tmp_path, monkeypatch):
     import justask
     img = justask.read_image(str(tmp_path / "view.png"))
     assert img.shape == (480, 640, 3) and img.std() > 1
+
+
+def shared_connectivity():
+    base = os.environ.get("JUSTASK_SHARED_DATA") or os.path.join(
+        os.environ.get("JUSTASK_SOURCE_DIR", "."), "..", "shared", "data")
+    return os.path.join(base, "matterport", "connectivity")
+
+
+@pytest.mark.parametrize("discretized", [False, True])
+def test_random_walks_on_the_matterport_graphs_match_the_cpp_simulator(justask_binary, tmp_path,
+                                                                      discretized):
+    """Batch 8 random walks over the 90 Matterport3D scans, against `justask sim`."""
+    conn = shared_connectivity()
+    if not os.path.exists(os.path.join(conn, "scans.txt")):
+        pytest.skip("shared data not found at %s" % conn)
+    import random
+    rng = random.Random(11)
+    with open(os.path.join(conn, "scans.txt")) as f:
+        scans = [l.strip() for l in f if l.strip()]
+    batch = 8
+    sim = make_sim(conn, discretized, batch=batch)
+    sim.setSeed(5)
+    sim.newRandomEpisode(rng.sample(scans, batch))
+    starts = [(s.scanId, s.location.viewpointId, s.heading, s.elevation) for s in sim.getState()]
+    ours = [[state_record(s)] for s in sim.getState()]
+    actions = [[] for _ in range(batch)]
+    for _ in range(20):
+        idx, dh, de = [], [], []
+        for i, s in enumerate(sim.getState()):
+            n = len(s.navigableLocations)
+            idx.append(rng.randrange(n) if rng.random() < 0.6 else 0)
+            dh.append(rng.uniform(-1, 1))
+            de.append(rng.uniform(-0.5, 0.5))
+            actions[i].append({"index": idx[-1], "heading": dh[-1], "elevation": de[-1]})
+        sim.makeAction(idx, dh, de)
+        for i, s in enumerate(sim.getState()):
+            ours[i].append(state_record(s))
+    script = [{"mode": "discrete" if discretized else "continuous", "scan": sc, "viewpoint": vp,
+               "heading": h, "elevation": e, "actions": actions[i]}
+              for i, (sc, vp, h, e) in enumerate(starts)]
+    path = tmp_path / "script.jsonl"
+    path.write_text("".join(json.dumps(e) + "\n" for e in script))
+    out = run_justask(justask_binary, "sim", "--graphs", conn, "--script", str(path),
+                      "--width", "640", "--height", "480", "--vfov", repr(math.radians(60)))
+    cpp = [json.loads(line) for line in out.splitlines() if line.strip()]
+    flat = [r for episode in ours for r in episode]
+    assert len(cpp) == len(flat) == batch * 21
+    for a, b in zip(flat, cpp):
+        assert_same_state(a, b)
