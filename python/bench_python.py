@@ -22,11 +22,13 @@ import time
 
 import numpy as np
 
-import MatterSim
-import justask
-
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
+# The built modules (PYTHONPATH), not the package's sources beside this script.
+sys.path = [p for p in sys.path if os.path.abspath(p or ".") != HERE]
+
+import MatterSim  # noqa: E402
+import justask  # noqa: E402
 
 
 def scan_list(connectivity):
@@ -78,8 +80,13 @@ def cpp_steps(binary, connectivity):
     return {r["name"]: r["value"] for r in report.get("results", report.get("figures", []))}
 
 
-def render_loop(connectivity, dataset, scan, vp, seconds, width=640, height=480):
-    """Frames per second of the 36-view loop with rendering on, and the C++ render time."""
+def render_loop(connectivity, dataset, scan, vp, seconds, width=640, height=480, cores=None):
+    """Frames per second of the 36-view loop with rendering on (wall clock), frames per second
+    of the render calls alone, and frames per CPU second of this process. `cores`: run on
+    these cores only (the skybox sampler then uses as many threads)."""
+    saved = os.sched_getaffinity(0)
+    if cores:
+        os.sched_setaffinity(0, cores)
     sim = MatterSim.Simulator()
     sim.setNavGraphPath(connectivity)
     sim.setDatasetPath(dataset)
@@ -89,16 +96,17 @@ def render_loop(connectivity, dataset, scan, vp, seconds, width=640, height=480)
     sim.initialize()
     sim.newEpisode([scan], [vp], [0], [math.radians(-30)])  # loads textures / the scene
     sim.resetTimers()
-    frames, t0 = 0, time.perf_counter()
+    frames, t0, c0 = 0, time.perf_counter(), time.process_time()
     while time.perf_counter() - t0 < seconds:
         for ix in range(1, 37):
             sim.makeAction([0], [1.0], [1.0 if ix % 12 == 0 else 0.0])
             np.asarray(sim.getState()[0].rgb)
             frames += 1
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    os.sched_setaffinity(0, saved)
     info = sim.timingInfo()
     render_ms = float(info.split("\tRendering: ")[1].split(" ms")[0])
-    return frames / wall, frames / (render_ms / 1000.0), info
+    return frames / wall, frames / (render_ms / 1000.0), frames / cpu
 
 
 def main():
@@ -112,7 +120,7 @@ def main():
 
     work = tempfile.mkdtemp(prefix="justask-pybench-")
     data = os.path.join(work, "dataset")
-    justask.generate_dataset(data, houses=2, unseen=1, paths=2, seed=1)
+    justask.generate_dataset(data, houses=3, unseen=2, paths=2, seed=1)
     proc_conn = os.path.join(data, "connectivity")
     graphs = a.graphs or proc_conn
     rows = []
@@ -146,8 +154,12 @@ def main():
                         "--skybox", "--out", os.path.join(sky, scan, "matterport_skybox_images")],
                        check=True, capture_output=True)
         fps, cpp_fps, _ = render_loop(proc_conn, sky, scan, vp, a.seconds)
-        add("skybox 640x480 frames/s (python loop)", fps, "frames/s", "MatterSim from 1024-pixel skybox faces")
+        add("skybox 640x480 frames/s (python loop)", fps, "frames/s",
+            "MatterSim, 512-pixel _skybox_small faces, %d threads" % len(os.sched_getaffinity(0)))
         add("skybox 640x480 frames/s (C++ render)", cpp_fps, "frames/s", "the render calls alone")
+        fps, _, per_cpu = render_loop(proc_conn, sky, scan, vp, a.seconds, cores={min(os.sched_getaffinity(0))})
+        add("skybox 640x480 frames/s, one core", fps, "frames/s", "wall clock, pinned to one core")
+        add("skybox 640x480 frames per CPU second", per_cpu, "frames/s", "one thread; load-independent")
     fps, cpp_fps, _ = render_loop(proc_conn, data, scan, vp, a.seconds)
     add("mesh 640x480 frames/s (python loop)", fps, "frames/s", "MatterSim on the house's GLB")
     add("mesh 640x480 frames/s (C++ renderer)", cpp_fps, "frames/s", "renderer->render alone, same frames")

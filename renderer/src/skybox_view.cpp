@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <thread>
+
+#include <sched.h>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -29,16 +32,14 @@ cv::Mat readOrThrow(const std::string& path, int flags) {
 
 // A BGR face image (OpenCV) into RGB texels of GL face skyboxGlFace(k).
 void storeFace(SkyboxTextures& sky, int k, const cv::Mat& bgr) {
-  std::vector<uint8_t>& t = sky.rgb[size_t(skyboxGlFace(k))];
+  std::vector<uint32_t>& t = sky.rgb[size_t(skyboxGlFace(k))];
   const int n = sky.size;
-  t.resize(size_t(n) * size_t(n) * 3);
+  t.resize(size_t(n) * size_t(n));
   for (int r = 0; r < n; ++r) {
     const uint8_t* src = bgr.ptr<uint8_t>(r);
-    uint8_t* dst = &t[size_t(r) * size_t(n) * 3];
+    uint32_t* dst = &t[size_t(r) * size_t(n)];
     for (int c = 0; c < n; ++c) {
-      dst[3 * c] = src[3 * c + 2];
-      dst[3 * c + 1] = src[3 * c + 1];
-      dst[3 * c + 2] = src[3 * c];
+      dst[c] = uint32_t(src[3 * c + 2]) | uint32_t(src[3 * c + 1]) << 8 | uint32_t(src[3 * c]) << 16;
     }
   }
 }
@@ -124,24 +125,79 @@ inline Tap lookup(float dx, float dy, float dz, int n) {
     if (dz > 0) t.face = 4, sc = dx, tc = -dy;
     else t.face = 5, sc = -dx, tc = -dy;
   }
-  const float half = 0.5f / ma;
-  const float u = (sc * half + 0.5f) * float(n) - 0.5f;
-  const float v = (tc * half + 0.5f) * float(n) - 0.5f;
-  const float fu = std::floor(u), fv = std::floor(v);
-  t.a = u - fu;
-  t.b = v - fv;
-  const int iu = int(fu), iv = int(fv);
-  t.i0 = std::clamp(iu, 0, n - 1);
-  t.i1 = std::clamp(iu + 1, 0, n - 1);
-  t.j0 = std::clamp(iv, 0, n - 1);
-  t.j1 = std::clamp(iv + 1, 0, n - 1);
+  // Texel coordinates u = (sc / ma + 1) n / 2 - 1/2, in [-1/2, n - 1/2].
+  const float hn = 0.5f * float(n), k = hn / ma;
+  const float u = sc * k + (hn - 0.5f), v = tc * k + (hn - 0.5f);
+  // Floor by truncation after a shift (std::floor is a libm call without SSE4.1).
+  const int iu = int(u + 1.0f) - 1, iv = int(v + 1.0f) - 1;  // in [-1, n - 1]
+  t.a = u - float(iu);
+  t.b = v - float(iv);
+  t.i0 = std::max(iu, 0);
+  t.i1 = std::min(iu + 1, n - 1);
+  t.j0 = std::max(iv, 0);
+  t.j1 = std::min(iv + 1, n - 1);
   return t;
 }
 
 }  // namespace
 
+namespace {
+
+// The cores this process may run on.
+int availableCores() {
+  cpu_set_t set;
+  if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
+  return std::max(1, int(std::thread::hardware_concurrency()));
+}
+
+// Rows [y0, y1) of a view whose texture-space ray at pixel (x, y) is d0 + x dx + y dy.
+void sampleRows(const SkyboxTextures& sky, const float* d0, const float* ddx, const float* ddy, int width, int y0,
+                int y1, uint8_t* bgr, uint16_t* depth) {
+  const int n = sky.size, nd = sky.depthSize;
+  for (int y = y0; y < y1; ++y) {
+    const float fy = float(y);
+    const float rowX = d0[0] + fy * ddy[0], rowY = d0[1] + fy * ddy[1], rowZ = d0[2] + fy * ddy[2];
+    uint8_t* out = bgr + size_t(y) * size_t(width) * 3;
+    for (int x = 0; x < width; ++x) {
+      const float fx = float(x);
+      const float dx = rowX + fx * ddx[0], dy = rowY + fx * ddx[1], dz = rowZ + fx * ddx[2];
+      const Tap t = lookup(dx, dy, dz, n);
+      // Bilinear in 8-bit fixed point (as texture units filter), R and B in one multiply.
+      const uint32_t* tex = sky.rgb[size_t(t.face)].data();
+      const uint32_t p00 = tex[size_t(t.j0) * size_t(n) + size_t(t.i0)];
+      const uint32_t p01 = tex[size_t(t.j0) * size_t(n) + size_t(t.i1)];
+      const uint32_t p10 = tex[size_t(t.j1) * size_t(n) + size_t(t.i0)];
+      const uint32_t p11 = tex[size_t(t.j1) * size_t(n) + size_t(t.i1)];
+      const uint32_t ia = uint32_t(t.a * 256.0f + 0.5f), ib = uint32_t(t.b * 256.0f + 0.5f);  // 0..256
+      const uint32_t w00 = ((256 - ia) * (256 - ib)) >> 8, w01 = (ia * (256 - ib)) >> 8, w10 = ((256 - ia) * ib) >> 8;
+      const uint32_t w11 = 256 - w00 - w01 - w10;
+      constexpr uint32_t kRB = 0x00FF00FFu;
+      const uint32_t rb = (((p00 & kRB) * w00 + (p01 & kRB) * w01 + (p10 & kRB) * w10 + (p11 & kRB) * w11 +
+                            0x00800080u) >> 8) & kRB;
+      const uint32_t g = (((p00 >> 8) & 0xFFu) * w00 + ((p01 >> 8) & 0xFFu) * w01 + ((p10 >> 8) & 0xFFu) * w10 +
+                          ((p11 >> 8) & 0xFFu) * w11 + 0x80u) >> 8;
+      out[3 * x] = uint8_t(rb >> 16);
+      out[3 * x + 1] = uint8_t(g);
+      out[3 * x + 2] = uint8_t(rb);
+      if (depth) {
+        const Tap q = nd == n ? t : lookup(dx, dy, dz, nd);
+        const uint16_t* dt = sky.depth[size_t(q.face)].data();
+        const float v = (1 - q.a) * (1 - q.b) * dt[size_t(q.j0) * size_t(nd) + size_t(q.i0)] +
+                        q.a * (1 - q.b) * dt[size_t(q.j0) * size_t(nd) + size_t(q.i1)] +
+                        (1 - q.a) * q.b * dt[size_t(q.j1) * size_t(nd) + size_t(q.i0)] +
+                        q.a * q.b * dt[size_t(q.j1) * size_t(nd) + size_t(q.i1)];
+        // MatterSim's shader: euclidean * cos(angle to the optical axis) = z-depth.
+        const float scale = 1.0f / std::sqrt(dx * dx + dy * dy + dz * dz);
+        depth[size_t(y) * size_t(width) + size_t(x)] = uint16_t(std::min(65535.0f, v * scale + 0.5f));
+      }
+    }
+  }
+}
+
+}  // namespace
+
 void renderSkyboxView(const SkyboxTextures& sky, double heading, double elevation, int width, int height,
-                      double vfov, uint8_t* bgr, uint16_t* depth) {
+                      double vfov, uint8_t* bgr, uint16_t* depth, int threads) {
   RenderSettings s;
   s.width = width;
   s.height = height;
@@ -165,36 +221,21 @@ void renderSkyboxView(const SkyboxTextures& sky, double heading, double elevatio
   const auto dr1 = toTexture(r1), dr2 = toTexture(r2);
   const double dxs[3] = {dr1[0] - d0[0], dr1[1] - d0[1], dr1[2] - d0[2]};
   const double dys[3] = {dr2[0] - d0[0], dr2[1] - d0[1], dr2[2] - d0[2]};
-  const int n = sky.size, nd = sky.depthSize;
-  for (int y = 0; y < height; ++y) {
-    const double rowX = d0[0] + y * dys[0], rowY = d0[1] + y * dys[1], rowZ = d0[2] + y * dys[2];
-    uint8_t* out = bgr + size_t(y) * size_t(width) * 3;
-    for (int x = 0; x < width; ++x) {
-      const float dx = float(rowX + x * dxs[0]), dy = float(rowY + x * dxs[1]), dz = float(rowZ + x * dxs[2]);
-      const Tap t = lookup(dx, dy, dz, n);
-      const uint8_t* tex = sky.rgb[size_t(t.face)].data();
-      const uint8_t* p00 = tex + (size_t(t.j0) * size_t(n) + size_t(t.i0)) * 3;
-      const uint8_t* p01 = tex + (size_t(t.j0) * size_t(n) + size_t(t.i1)) * 3;
-      const uint8_t* p10 = tex + (size_t(t.j1) * size_t(n) + size_t(t.i0)) * 3;
-      const uint8_t* p11 = tex + (size_t(t.j1) * size_t(n) + size_t(t.i1)) * 3;
-      const float w00 = (1 - t.a) * (1 - t.b), w01 = t.a * (1 - t.b), w10 = (1 - t.a) * t.b, w11 = t.a * t.b;
-      for (int c = 0; c < 3; ++c) {
-        const float v = w00 * p00[c] + w01 * p01[c] + w10 * p10[c] + w11 * p11[c];
-        out[3 * x + 2 - c] = uint8_t(std::min(255.0f, v + 0.5f));
-      }
-      if (depth) {
-        const Tap q = nd == n ? t : lookup(dx, dy, dz, nd);
-        const uint16_t* dt = sky.depth[size_t(q.face)].data();
-        const float v = (1 - q.a) * (1 - q.b) * dt[size_t(q.j0) * size_t(nd) + size_t(q.i0)] +
-                        q.a * (1 - q.b) * dt[size_t(q.j0) * size_t(nd) + size_t(q.i1)] +
-                        (1 - q.a) * q.b * dt[size_t(q.j1) * size_t(nd) + size_t(q.i0)] +
-                        q.a * q.b * dt[size_t(q.j1) * size_t(nd) + size_t(q.i1)];
-        // MatterSim's shader: euclidean * cos(angle to the optical axis) = z-depth.
-        const float scale = 1.0f / std::sqrt(dx * dx + dy * dy + dz * dz);
-        depth[size_t(y) * size_t(width) + size_t(x)] = uint16_t(std::min(65535.0f, v * scale + 0.5f));
-      }
-    }
+  const float fd0[3] = {float(d0[0]), float(d0[1]), float(d0[2])};
+  const float fdx[3] = {float(dxs[0]), float(dxs[1]), float(dxs[2])};
+  const float fdy[3] = {float(dys[0]), float(dys[1]), float(dys[2])};
+  auto rows = [&](int y0, int y1) { sampleRows(sky, fd0, fdx, fdy, width, y0, y1, bgr, depth); };
+  // Rows in a few threads (the pixels are independent); small images in this one.
+  if (threads <= 0) threads = availableCores();
+  const int parts = std::min(std::min(threads, 8), std::max(1, width * height / 32768));
+  if (parts <= 1) {
+    rows(0, height);
+    return;
   }
+  std::vector<std::thread> pool;
+  for (int k = 1; k < parts; ++k) pool.emplace_back(rows, height * k / parts, height * (k + 1) / parts);
+  rows(0, height / parts);
+  for (auto& t : pool) t.join();
 }
 
 }  // namespace justask::renderer

@@ -19,8 +19,8 @@ SkyboxTextures randomSkybox(int n, const std::array<double, 9>& rotation, bool d
   sky.size = n;
   sky.rotation = rotation;
   for (auto& f : sky.rgb) {
-    f.resize(size_t(n) * size_t(n) * 3);
-    for (auto& v : f) v = uint8_t(byte(rng));
+    f.resize(size_t(n) * size_t(n));
+    for (auto& v : f) v = uint32_t(byte(rng)) | uint32_t(byte(rng)) << 8 | uint32_t(byte(rng)) << 16;
   }
   if (depth) {
     sky.depthSize = n;
@@ -47,10 +47,10 @@ TEST(SkyboxView, ShowsTheTexelMatterSimMapsToEachWorldDirection) {
           uint16_t depth = 0;
           renderSkyboxView(sky, h, e, 1, 1, 0.5, bgr, &depth);
           const int face = skyboxGlFace(k);
-          const uint8_t* texel = &sky.rgb[size_t(face)][(size_t(j) * n + size_t(i)) * 3];
-          EXPECT_EQ(bgr[0], texel[2]) << "skybox face " << k << " texel " << i << "," << j;
-          EXPECT_EQ(bgr[1], texel[1]);
-          EXPECT_EQ(bgr[2], texel[0]);
+          const uint32_t texel = sky.rgb[size_t(face)][size_t(j) * n + size_t(i)];  // R | G << 8 | B << 16
+          EXPECT_EQ(bgr[0], (texel >> 16) & 0xFF) << "skybox face " << k << " texel " << i << "," << j;
+          EXPECT_EQ(bgr[1], (texel >> 8) & 0xFF);
+          EXPECT_EQ(bgr[2], texel & 0xFF);
           // On the optical axis z-depth equals the euclidean distance.
           EXPECT_NEAR(depth, sky.depth[size_t(face)][size_t(j) * n + size_t(i)], 1);
         }

@@ -22,8 +22,9 @@ namespace justask::renderer {
 struct SkyboxTextures {
   int size = 0;       ///< RGB face side, pixels
   int depthSize = 0;  ///< depth face side, pixels (0: no depth)
-  /// By GL face (0 +X, 1 -X, 2 +Y, 3 -Y, 4 +Z, 5 -Z): size * size RGB texels, row t, column s.
-  std::array<std::vector<uint8_t>, 6> rgb;
+  /// By GL face (0 +X, 1 -X, 2 +Y, 3 -Y, 4 +Z, 5 -Z): size * size texels, row t, column s,
+  /// each R | G << 8 | B << 16 (one 32-bit load per texel, two channels per multiply).
+  std::array<std::vector<uint32_t>, 6> rgb;
   /// By GL face: depthSize * depthSize euclidean distances, 0.25 mm units; empty without depth.
   std::array<std::vector<uint16_t>, 6> depth;
   /// Row-major rotation of the viewpoint's connectivity pose (R_pose).
@@ -44,9 +45,10 @@ bool hasSkybox(const std::string& dir, const std::string& pano);
 /// Renders a width x height view (vfov radians) looking at `heading`, `elevation` (radians)
 /// from the skybox's centre. `bgr` receives width * height * 3 bytes, rows top to bottom,
 /// in OpenCV's B, G, R order (MatterSim's state.rgb); `depth` (may be null; needs
-/// sky.hasDepth()) receives width * height z-depths in 0.25 mm units. Throws InvalidArgument
-/// for a bad size or FOV, or depth requested without depth textures.
+/// sky.hasDepth()) receives width * height z-depths in 0.25 mm units. Rows are split over
+/// `threads` threads (0 = the cores this process may use, at most 8; small images use one).
+/// Throws InvalidArgument for a bad size or FOV, or depth requested without depth textures.
 void renderSkyboxView(const SkyboxTextures& sky, double heading, double elevation, int width, int height,
-                      double vfov, uint8_t* bgr, uint16_t* depth);
+                      double vfov, uint8_t* bgr, uint16_t* depth, int threads = 0);
 
 }  // namespace justask::renderer
