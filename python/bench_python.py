@@ -155,11 +155,10 @@ def main():
                        check=True, capture_output=True)
         fps, cpp_fps, _ = render_loop(proc_conn, sky, scan, vp, a.seconds)
         add("skybox 640x480 frames/s (python loop)", fps, "frames/s",
-            "MatterSim, 512-pixel _skybox_small faces, %d threads" % len(os.sched_getaffinity(0)))
+            "MatterSim (one thread), 512-pixel _skybox_small faces")
         add("skybox 640x480 frames/s (C++ render)", cpp_fps, "frames/s", "the render calls alone")
         fps, _, per_cpu = render_loop(proc_conn, sky, scan, vp, a.seconds, cores={min(os.sched_getaffinity(0))})
-        add("skybox 640x480 frames/s, one core", fps, "frames/s", "wall clock, pinned to one core")
-        add("skybox 640x480 frames per CPU second", per_cpu, "frames/s", "one thread; load-independent")
+        add("skybox 640x480 frames per CPU second", per_cpu, "frames/s", "pinned to one core; load-independent")
     fps, cpp_fps, _ = render_loop(proc_conn, data, scan, vp, a.seconds)
     add("mesh 640x480 frames/s (python loop)", fps, "frames/s", "MatterSim on the house's GLB")
     add("mesh 640x480 frames/s (C++ renderer)", cpp_fps, "frames/s", "renderer->render alone, same frames")

@@ -341,7 +341,8 @@ void MatterSimCore::renderState(size_t i) {
     renderTimer_.start();
     renderer::renderSkyboxView(*sky, s.heading, s.elevation, renderWidth_, renderHeight_, renderVfov_,
                                rgb.bytes.data(),
-                               depth_ ? reinterpret_cast<uint16_t*>(depth.bytes.data()) : nullptr);
+                               depth_ ? reinterpret_cast<uint16_t*>(depth.bytes.data()) : nullptr,
+                               /*threads=*/1);  // one thread per simulator, as the original's one context
     renderTimer_.stop();
     return;
   }

@@ -150,6 +150,64 @@ int availableCores() {
   return std::max(1, int(std::thread::hardware_concurrency()));
 }
 
+// RGB only, in two passes per row: the cube-map lookups branch-free (the compiler vectorises
+// them), then the texel fetches and the blend. Same arithmetic as lookup() and sampleRows().
+void sampleRowsRgb(const SkyboxTextures& sky, const float* d0, const float* ddx, const float* ddy, int width,
+                   int y0, int y1, uint8_t* bgr) {
+  const int n = sky.size;
+  const float hn = 0.5f * float(n), c = hn - 0.5f;
+  const size_t w = size_t(width);
+  std::vector<int32_t> face(w), i0(w), i1(w), j0(w), j1(w);
+  std::vector<uint32_t> wa(w), wb(w);
+  const uint32_t* faces[6];
+  for (int f = 0; f < 6; ++f) faces[f] = sky.rgb[size_t(f)].data();
+  for (int y = y0; y < y1; ++y) {
+    const float fy = float(y);
+    const float rowX = d0[0] + fy * ddy[0], rowY = d0[1] + fy * ddy[1], rowZ = d0[2] + fy * ddy[2];
+    for (int x = 0; x < width; ++x) {
+      const float fx = float(x);
+      const float dx = rowX + fx * ddx[0], dy = rowY + fx * ddx[1], dz = rowZ + fx * ddx[2];
+      const float ax = std::fabs(dx), ay = std::fabs(dy), az = std::fabs(dz);
+      // Non-short-circuit tests and plain selects keep the loop free of branches.
+      const bool xm = (ax >= ay) & (ax >= az), ym = !xm & (ay >= az);
+      const float ma = xm ? ax : (ym ? ay : az);
+      const float sx = dx > 0 ? -dz : dz, sy = dx, sz = dz > 0 ? dx : -dx;
+      const float ty = dy > 0 ? dz : -dz;
+      const float sc = xm ? sx : (ym ? sy : sz);
+      const float tc = ym ? ty : -dy;
+      const int fx0 = int(dx <= 0), fy0 = 2 + int(dy <= 0), fz0 = 4 + int(dz <= 0);
+      face[size_t(x)] = xm ? fx0 : (ym ? fy0 : fz0);
+      const float k = hn / ma;
+      const float u = sc * k + c, v = tc * k + c;
+      const int iu = int(u + 1.0f) - 1, iv = int(v + 1.0f) - 1;
+      // Through int32: a float to uint32 conversion is a branch without AVX-512.
+      wa[size_t(x)] = uint32_t(int32_t((u - float(iu)) * 256.0f + 0.5f));
+      wb[size_t(x)] = uint32_t(int32_t((v - float(iv)) * 256.0f + 0.5f));
+      i0[size_t(x)] = std::max(iu, 0);
+      i1[size_t(x)] = std::min(iu + 1, n - 1);
+      j0[size_t(x)] = std::max(iv, 0) * n;
+      j1[size_t(x)] = std::min(iv + 1, n - 1) * n;
+    }
+    uint8_t* out = bgr + size_t(y) * size_t(width) * 3;
+    for (int x = 0; x < width; ++x) {
+      const uint32_t* tex = faces[face[size_t(x)]];
+      const uint32_t p00 = tex[j0[size_t(x)] + i0[size_t(x)]], p01 = tex[j0[size_t(x)] + i1[size_t(x)]];
+      const uint32_t p10 = tex[j1[size_t(x)] + i0[size_t(x)]], p11 = tex[j1[size_t(x)] + i1[size_t(x)]];
+      const uint32_t ia = wa[size_t(x)], ib = wb[size_t(x)];
+      const uint32_t w00 = ((256 - ia) * (256 - ib)) >> 8, w01 = (ia * (256 - ib)) >> 8, w10 = ((256 - ia) * ib) >> 8;
+      const uint32_t w11 = 256 - w00 - w01 - w10;
+      constexpr uint32_t kRB = 0x00FF00FFu;
+      const uint32_t rb = (((p00 & kRB) * w00 + (p01 & kRB) * w01 + (p10 & kRB) * w10 + (p11 & kRB) * w11 +
+                            0x00800080u) >> 8) & kRB;
+      const uint32_t g = (((p00 >> 8) & 0xFFu) * w00 + ((p01 >> 8) & 0xFFu) * w01 + ((p10 >> 8) & 0xFFu) * w10 +
+                          ((p11 >> 8) & 0xFFu) * w11 + 0x80u) >> 8;
+      out[3 * x] = uint8_t(rb >> 16);
+      out[3 * x + 1] = uint8_t(g);
+      out[3 * x + 2] = uint8_t(rb);
+    }
+  }
+}
+
 // Rows [y0, y1) of a view whose texture-space ray at pixel (x, y) is d0 + x dx + y dy.
 void sampleRows(const SkyboxTextures& sky, const float* d0, const float* ddx, const float* ddy, int width, int y0,
                 int y1, uint8_t* bgr, uint16_t* depth) {
@@ -224,7 +282,10 @@ void renderSkyboxView(const SkyboxTextures& sky, double heading, double elevatio
   const float fd0[3] = {float(d0[0]), float(d0[1]), float(d0[2])};
   const float fdx[3] = {float(dxs[0]), float(dxs[1]), float(dxs[2])};
   const float fdy[3] = {float(dys[0]), float(dys[1]), float(dys[2])};
-  auto rows = [&](int y0, int y1) { sampleRows(sky, fd0, fdx, fdy, width, y0, y1, bgr, depth); };
+  auto rows = [&](int y0, int y1) {
+    if (depth) sampleRows(sky, fd0, fdx, fdy, width, y0, y1, bgr, depth);
+    else sampleRowsRgb(sky, fd0, fdx, fdy, width, y0, y1, bgr);
+  };
   // Rows in a few threads (the pixels are independent); small images in this one.
   if (threads <= 0) threads = availableCores();
   const int parts = std::min(std::min(threads, 8), std::max(1, width * height / 32768));

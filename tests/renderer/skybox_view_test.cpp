@@ -1,7 +1,9 @@
 #include "justask/renderer/skybox_view.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -46,6 +48,9 @@ TEST(SkyboxView, ShowsTheTexelMatterSimMapsToEachWorldDirection) {
           uint8_t bgr[3];
           uint16_t depth = 0;
           renderSkyboxView(sky, h, e, 1, 1, 0.5, bgr, &depth);
+          uint8_t rgbOnly[3];  // the RGB-only path (two passes per row) gives the same pixel
+          renderSkyboxView(sky, h, e, 1, 1, 0.5, rgbOnly, nullptr);
+          EXPECT_TRUE(std::equal(bgr, bgr + 3, rgbOnly));
           const int face = skyboxGlFace(k);
           const uint32_t texel = sky.rgb[size_t(face)][size_t(j) * n + size_t(i)];  // R | G << 8 | B << 16
           EXPECT_EQ(bgr[0], (texel >> 16) & 0xFF) << "skybox face " << k << " texel " << i << "," << j;
@@ -56,6 +61,18 @@ TEST(SkyboxView, ShowsTheTexelMatterSimMapsToEachWorldDirection) {
         }
       }
     }
+  }
+}
+
+// Both paths (RGB with depth, RGB alone) render the same image of a whole view.
+TEST(SkyboxView, RgbAloneEqualsRgbWithDepth) {
+  const SkyboxTextures sky = randomSkybox(16, kSkyboxCanonicalPose, true);
+  std::vector<uint8_t> a(64 * 48 * 3), b(a.size());
+  std::vector<uint16_t> d(64 * 48);
+  for (double e : {-0.5, 0.0, 0.7}) {
+    renderSkyboxView(sky, 0.3, e, 64, 48, 1.2, a.data(), d.data());
+    renderSkyboxView(sky, 0.3, e, 64, 48, 1.2, b.data(), nullptr);
+    EXPECT_EQ(a, b) << "elevation " << e;
   }
 }
 
