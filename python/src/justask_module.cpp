@@ -131,9 +131,7 @@ renderer::RenderSettings settingsOf(int width, int height, double vfov, bool rgb
 // The one place that fills the renderer's camera from Python values.
 renderer::CameraPose poseOf(const std::array<double, 3>& p, double heading, double elevation) {
   renderer::CameraPose c;
-  c.x = p[0];
-  c.y = p[1];
-  c.z = p[2];
+  c.position = {p[0], p[1], p[2]};
   c.heading = heading;
   c.elevation = elevation;
   return c;
@@ -144,10 +142,10 @@ PyRenderer& withScene(PyRenderer& r) {
   return r;
 }
 
-std::array<double, 16> poseFromArray(const py::array_t<double, py::array::c_style | py::array::forcecast>& a) {
+Eigen::Matrix4d poseFromArray(const py::array_t<double, py::array::c_style | py::array::forcecast>& a) {
   if (a.size() != 16) throw InvalidArgument("a pose is a 4x4 (or 16-value row-major) array");
-  std::array<double, 16> p;
-  std::copy(a.data(), a.data() + 16, p.begin());
+  Eigen::Matrix4d p;
+  for (int k = 0; k < 16; ++k) p(k / 4, k % 4) = a.data()[k];
   return p;
 }
 
@@ -238,7 +236,7 @@ PYBIND11_MODULE(_core, m) {
         py::array_t<double> a({g.size(), 4, 4});
         double* w = a.mutable_data();
         for (int i = 0; i < g.size(); ++i)
-          for (int k = 0; k < 16; ++k) w[i * 16 + k] = g.viewpoint(i).pose[size_t(k)];
+          for (int k = 0; k < 16; ++k) w[i * 16 + k] = g.viewpoint(i).pose(k / 4, k % 4);
         return a;
       })
       .def_property_readonly("heights", [](const navgraph::NavGraph& g) {
@@ -330,7 +328,7 @@ PYBIND11_MODULE(_core, m) {
         std::vector<renderer::Frame> frames;
         {
           py::gil_scoped_release nogil;
-          frames = renderer::renderDiscretizedViews(*withScene(r).r, p[0], p[1], p[2], s);
+          frames = renderer::renderDiscretizedViews(*withScene(r).r, Eigen::Vector3d(p[0], p[1], p[2]), s);
         }
         return stackFrames(frames);
       })
@@ -340,7 +338,7 @@ PYBIND11_MODULE(_core, m) {
         renderer::Frame f;
         {
           py::gil_scoped_release nogil;
-          f = renderer::renderEquirect(*withScene(r).r, p[0], p[1], p[2], w, hh, s);
+          f = renderer::renderEquirect(*withScene(r).r, Eigen::Vector3d(p[0], p[1], p[2]), w, hh, s);
         }
         return frameDict(f);
       })

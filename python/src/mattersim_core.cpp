@@ -25,9 +25,7 @@ constexpr double kDepthUnitsPerMetre = 4000.0;  // MatterSim's depth: 0.25 mm un
 // The one place that turns a viewpoint into the renderer's camera (CameraPose's fields).
 renderer::CameraPose cameraAt(const navgraph::Viewpoint& vp, double heading, double elevation) {
   renderer::CameraPose pose;
-  pose.x = vp.position.x();
-  pose.y = vp.position.y();
-  pose.z = vp.position.z();
+  pose.position = vp.position;
   pose.heading = heading;
   pose.elevation = elevation;
   return pose;

@@ -55,7 +55,7 @@ bool hasSkybox(const std::string& dir, const std::string& pano) {
 }
 
 SkyboxTextures loadSkyboxTextures(const std::string& dir, const std::string& pano,
-                                  const std::array<double, 9>& rotation, bool depth) {
+                                  const Eigen::Matrix3d& rotation, bool depth) {
   SkyboxTextures sky;
   sky.rotation = rotation;
   const std::string small = joinPath(dir, smallName(pano));
@@ -269,12 +269,7 @@ void renderSkyboxView(const SkyboxTextures& sky, double heading, double elevatio
   const auto r1 = pixelRay(basis, s, 1.5, 0.5);
   const auto r2 = pixelRay(basis, s, 0.5, 1.5);
   // Texture direction of world direction w: d = -R^T w.
-  const auto& R = sky.rotation;
-  auto toTexture = [&](const auto& w) {  // w: the renderer's 3-vector type
-    std::array<double, 3> d;
-    for (int j = 0; j < 3; ++j) d[size_t(j)] = -(R[size_t(j)] * w[0] + R[size_t(3 + j)] * w[1] + R[size_t(6 + j)] * w[2]);
-    return d;
-  };
+  auto toTexture = [&](const Eigen::Vector3d& w) -> Eigen::Vector3d { return -(sky.rotation.transpose() * w); };
   const auto d0 = toTexture(r0);
   const auto dr1 = toTexture(r1), dr2 = toTexture(r2);
   const double dxs[3] = {dr1[0] - d0[0], dr1[1] - d0[1], dr1[2] - d0[2]};

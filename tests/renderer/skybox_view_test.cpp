@@ -14,7 +14,7 @@ namespace justask::renderer {
 namespace {
 
 // A skybox of random texels, by GL face (as loadSkyboxTextures stores them).
-SkyboxTextures randomSkybox(int n, const std::array<double, 9>& rotation, bool depth) {
+SkyboxTextures randomSkybox(int n, const Eigen::Matrix3d& rotation, bool depth) {
   std::mt19937 rng(5);
   std::uniform_int_distribution<int> byte(0, 255), dist(1000, 60000);
   SkyboxTextures sky;
@@ -37,8 +37,10 @@ SkyboxTextures randomSkybox(int n, const std::array<double, 9>& rotation, bool d
 // A 1x1 view looks exactly along its forward direction: at a texel centre it shows that texel.
 TEST(SkyboxView, ShowsTheTexelMatterSimMapsToEachWorldDirection) {
   const int n = 8;
-  for (const auto& rotation : {kSkyboxCanonicalPose, std::array<double, 9>{1, 0, 0, 0, 1, 0, 0, 0, 1},
-                               std::array<double, 9>{0, 1, 0, -1, 0, 0, 0, 0, 1}}) {
+  Eigen::Matrix3d turned;
+  turned << 0, 1, 0, -1, 0, 0, 0, 0, 1;
+  const Eigen::Matrix3d rotations[] = {skyboxCanonicalRotation(), Eigen::Matrix3d::Identity(), turned};
+  for (const Eigen::Matrix3d& rotation : rotations) {
     const SkyboxTextures sky = randomSkybox(n, rotation, true);
     for (int k = 0; k < 6; ++k) {
       for (int j = 1; j < n - 1; j += 3) {
@@ -66,7 +68,7 @@ TEST(SkyboxView, ShowsTheTexelMatterSimMapsToEachWorldDirection) {
 
 // Both paths (RGB with depth, RGB alone) render the same image of a whole view.
 TEST(SkyboxView, RgbAloneEqualsRgbWithDepth) {
-  const SkyboxTextures sky = randomSkybox(16, kSkyboxCanonicalPose, true);
+  const SkyboxTextures sky = randomSkybox(16, skyboxCanonicalRotation(), true);
   std::vector<uint8_t> a(64 * 48 * 3), b(a.size());
   std::vector<uint16_t> d(64 * 48);
   for (double e : {-0.5, 0.0, 0.7}) {
@@ -77,12 +79,12 @@ TEST(SkyboxView, RgbAloneEqualsRgbWithDepth) {
 }
 
 TEST(SkyboxView, BadInputGivesClearErrors) {
-  const SkyboxTextures sky = randomSkybox(4, kSkyboxCanonicalPose, false);
+  const SkyboxTextures sky = randomSkybox(4, skyboxCanonicalRotation(), false);
   uint8_t bgr[12];
   uint16_t depth[4];
   EXPECT_THROW(renderSkyboxView(sky, 0, 0, 2, 2, 1.0, bgr, depth), InvalidArgument);  // no depth loaded
   EXPECT_THROW(renderSkyboxView(sky, 0, 0, 0, 2, 1.0, bgr, nullptr), InvalidArgument);
-  EXPECT_THROW(loadSkyboxTextures("/nonexistent", "pano", kSkyboxCanonicalPose, false), IoError);
+  EXPECT_THROW(loadSkyboxTextures("/nonexistent", "pano", skyboxCanonicalRotation(), false), IoError);
 }
 
 }  // namespace

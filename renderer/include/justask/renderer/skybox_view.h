@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 namespace justask::renderer {
 
 /// One viewpoint's skybox as cube-map textures.
@@ -27,8 +29,8 @@ struct SkyboxTextures {
   std::array<std::vector<uint32_t>, 6> rgb;
   /// By GL face: depthSize * depthSize euclidean distances, 0.25 mm units; empty without depth.
   std::array<std::vector<uint16_t>, 6> depth;
-  /// Row-major rotation of the viewpoint's connectivity pose (R_pose).
-  std::array<double, 9> rotation{1, 0, 0, 0, 1, 0, 0, 0, 1};
+  /// Rotation of the viewpoint's connectivity pose (R_pose, poseRotation).
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
   bool hasDepth() const { return depthSize > 0; }
 };
 
@@ -37,7 +39,7 @@ struct SkyboxTextures {
 /// else the six `<pano>_skybox<k>_sami.jpg`. Depth: `<pano>_skybox_depth_small.png`.
 /// Throws IoError naming the missing or unreadable file (InvalidArgument for bad sizes).
 SkyboxTextures loadSkyboxTextures(const std::string& dir, const std::string& pano,
-                                  const std::array<double, 9>& rotation, bool depth);
+                                  const Eigen::Matrix3d& rotation, bool depth);
 
 /// Whether `dir` holds the RGB skybox of `pano` (either form).
 bool hasSkybox(const std::string& dir, const std::string& pano);
