@@ -11,6 +11,7 @@ set(PYBIND11_FINDPYTHON ON)
 find_package(Python REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG REQUIRED)
 
+# NO_EXTRAS: no link-time optimisation (a faster link, and nothing for -Werror to trip on).
 # The static libraries a module links must be position independent.
 set_target_properties(justask_core justask_scene justask_navgraph justask_tasks justask_renderer justask_features
   PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -22,17 +23,17 @@ set_target_properties(justask_mattersim PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(justask_mattersim PUBLIC src)
 target_link_libraries(justask_mattersim PUBLIC justask_renderer justask_navgraph justask_scene justask_core)
 
-pybind11_add_module(mattersim_batch src/mattersim_batch.cpp)
+pybind11_add_module(mattersim_batch NO_EXTRAS src/mattersim_batch.cpp)
 target_link_libraries(mattersim_batch PRIVATE justask_mattersim)
 set_target_properties(mattersim_batch PROPERTIES OUTPUT_NAME MatterSim
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
-pybind11_add_module(mattersim_v01 src/mattersim_v01.cpp)
+pybind11_add_module(mattersim_v01 NO_EXTRAS src/mattersim_v01.cpp)
 target_link_libraries(mattersim_v01 PRIVATE justask_mattersim)
 set_target_properties(mattersim_v01 PROPERTIES OUTPUT_NAME MatterSim
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/v01)
 
-pybind11_add_module(justask_python src/justask_module.cpp)
+pybind11_add_module(justask_python NO_EXTRAS src/justask_module.cpp)
 target_link_libraries(justask_python PRIVATE justask_features justask_tasks justask_renderer justask_navgraph
   justask_scene justask_core)
 set_target_properties(justask_python PROPERTIES OUTPUT_NAME _core
