@@ -21,6 +21,8 @@ PACKAGES=(
   python3-onnx python3-numpy python3-h5py
   # the web app's browser tests (headless, driven through the DevTools protocol)
   chromium
+  # the Python modules (python/) and their tests
+  pybind11-dev python3-dev python3-pytest
 )
 
 missing=()
