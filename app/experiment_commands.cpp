@@ -125,6 +125,9 @@ void addExplorationOptions(CLI::App* c, train::ExplorationExperimentRun& r) {
   c->add_option("--max-minutes", r.minutes, "Wall-time limit per fine-tuning run (0 = none)")->capture_default_str();
   c->add_option("--threads", r.threads, "Torch and OpenBLAS threads (0 = their own defaults)")->capture_default_str();
   c->add_option("--explore-noise", r.exploreNoise, "Oracle answer noise C while exploring T_a")->capture_default_str();
+  c->add_option("--log", r.log,
+                "Interaction log of T_a to use instead of the ASA with the oracle: a person's, from "
+                "`justask serve --tasks RUNS/Ta.json` (STATE/interactions.jsonl)");
   c->add_flag("--quiet", [&r](int64_t) { r.progress = false; }, "No progress bars");
 }
 

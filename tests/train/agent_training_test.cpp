@@ -563,8 +563,17 @@ JUSTASK_DATA_TEST(Exploration, HumanGuidedAgainstPreExplorationRunsAndResumes) {
     r.reachedGoal = true;
     session.push_back(r);
   }
-  std::filesystem::create_directories(runs);
-  tasks::writeInteractionLog(runs + "/exploration.jsonl", session);
+  // Given as the person's log (`--log`); a record of an episode outside T_a is refused first.
+  const std::string personLog = dir + "/person.jsonl";
+  std::vector<tasks::InteractionRecord> wrong = session;
+  wrong.back().instrId = tbExpected.episodes().front().instrId;
+  tasks::writeInteractionLog(personLog, wrong);
+  o.interactionLog = personLog;
+  EXPECT_NE(messageOf<FormatError>([&] { explorationExperiment(o, in, f.tasks, runs, false); })
+                .find(personLog + ": line " + std::to_string(wrong.size()) + ": episode '" + wrong.back().instrId +
+                      "' is not one of T_a's"),
+            std::string::npos);
+  tasks::writeInteractionLog(personLog, session);
   const auto j = explorationExperiment(o, in, f.tasks, runs, false);
 
   EXPECT_EQ(j["experiment"], "exploration");

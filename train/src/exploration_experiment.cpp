@@ -68,7 +68,17 @@ json explorationExperiment(const ExplorationOptions& o, const ExplorationInputs&
   // 2. The asking agent explores T_a.
   const std::string logFile = joinPath(runs, "exploration.jsonl");
   std::vector<tasks::InteractionRecord> log;
-  if (fs::exists(logFile)) {
+  if (!o.interactionLog.empty()) {
+    log = tasks::readInteractionLog(o.interactionLog);
+    for (size_t i = 0; i < log.size(); ++i) {
+      if (!ta.find(log[i].instrId)) {
+        throw FormatError(o.interactionLog, "line " + std::to_string(i + 1),
+                          "episode '" + log[i].instrId + "' is not one of T_a's (serve " + joinPath(runs, "Ta.json") +
+                              " to the people who answer)");
+      }
+    }
+    tasks::writeInteractionLog(logFile, log);
+  } else if (fs::exists(logFile)) {
     log = tasks::readInteractionLog(logFile);
   } else {
     const auto taEpisodes = agent::prepareEpisodes(ta, graphs, vocab, in.asa->config().maxInstructionLength);

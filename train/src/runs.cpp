@@ -200,6 +200,7 @@ ExperimentResult runExplorationExperiment(const World& w, const std::string& tas
   }
   eo.methods = parseExplorationMethods(run.methods);
   eo.exploreNoise = run.exploreNoise;
+  eo.interactionLog = run.log;
   eo.seed = seed;
   auto b = loadCheckedAgent(run.base, w, "base");
   eo.fineTune = TrainConfig::fromJson(b.meta.value("train_config", json::object()));

@@ -30,6 +30,10 @@ struct ExplorationOptions {
   TrainConfig fineTune;      ///< the fine-tuning runs (policy base; reinforce off for hge_il)
   double exploreNoise = 0;   ///< oracle answer noise while exploring T_a
   uint64_t seed = 1;         ///< split, path sampling and oracle noise
+  /// An interaction log of T_a's episodes to use instead of the ASA's exploration with the
+  /// oracle: a person's, from `justask serve --tasks RUNS/Ta.json` (read exactly as the
+  /// oracle's). Copied to RUNS/exploration.jsonl; every record must be an episode of T_a.
+  std::string interactionLog;
 };
 
 struct ExplorationInputs {

@@ -128,6 +128,7 @@ struct ExplorationExperimentRun {
   double minutes = 0;
   int threads = 0;
   double exploreNoise = 0;
+  std::string log;  ///< a person's interaction log of T_a (ExplorationOptions::interactionLog)
   bool progress = true;
 };
 /// `experiment exploration`: human-guided exploration against pre-exploration on the new
