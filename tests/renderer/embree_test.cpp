@@ -97,7 +97,7 @@ TEST(EmbreeRenderer, BoxRoomExactDepths) {
   s.height = 48;
   s.rgb = false;
   s.depth = true;
-  for (const CameraPose pose : {CameraPose{{2.0, 1.0, 1.25}, 0.0, 0.0}, CameraPose{{1.3, 2.2, 1.5}, 2.3, -0.4},
+  for (const CameraPose& pose : {CameraPose{{2.0, 1.0, 1.25}, 0.0, 0.0}, CameraPose{{1.3, 2.2, 1.5}, 2.3, -0.4},
                                 CameraPose{{3.1, 0.7, 0.9}, 5.1, 0.6}}) {
     const auto basis = cameraBasis(pose.heading, pose.elevation);
     for (bool euclid : {false, true}) {
