@@ -102,7 +102,9 @@ TEST(ServeBrowser, AnswersThreeEpisodesByClicksAndKeysAndResumesAfterARestart) {
       EXPECT_EQ(q.answer, a["target"]) << "question " << k;
       EXPECT_GE(q.answerSeconds, 0.0);
       // The agent followed the answer: the next state is the marker's viewpoint (or it stopped).
-      if (k < 2) EXPECT_EQ(rec.states[k + 1].viewpoint, a["target"].get<std::string>()) << "question " << k;
+      if (k < 2) {
+        EXPECT_EQ(rec.states[k + 1].viewpoint, a["target"].get<std::string>()) << "question " << k;
+      }
     }
   }
   // Episode 3 was left at its second question: restart the server, the page resumes it.
