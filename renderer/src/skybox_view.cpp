@@ -150,6 +150,23 @@ int availableCores() {
   return std::max(1, int(std::thread::hardware_concurrency()));
 }
 
+// Bilinear blend of four packed 0x00RRGGBB texels in 8-bit fixed point (as texture units
+// filter; R and B in one multiply), weights ia, ib in 0..256 along the columns and rows; writes
+// B, G, R.
+inline void blendBgr(uint32_t p00, uint32_t p01, uint32_t p10, uint32_t p11, uint32_t ia, uint32_t ib,
+                     uint8_t* out) {
+  const uint32_t w00 = ((256 - ia) * (256 - ib)) >> 8, w01 = (ia * (256 - ib)) >> 8, w10 = ((256 - ia) * ib) >> 8;
+  const uint32_t w11 = 256 - w00 - w01 - w10;
+  constexpr uint32_t kRB = 0x00FF00FFu;
+  const uint32_t rb =
+      (((p00 & kRB) * w00 + (p01 & kRB) * w01 + (p10 & kRB) * w10 + (p11 & kRB) * w11 + 0x00800080u) >> 8) & kRB;
+  const uint32_t g = (((p00 >> 8) & 0xFFu) * w00 + ((p01 >> 8) & 0xFFu) * w01 + ((p10 >> 8) & 0xFFu) * w10 +
+                      ((p11 >> 8) & 0xFFu) * w11 + 0x80u) >> 8;
+  out[0] = uint8_t(rb >> 16);
+  out[1] = uint8_t(g);
+  out[2] = uint8_t(rb);
+}
+
 // RGB only, in two passes per row: the cube-map lookups branch-free (the compiler vectorises
 // them), then the texel fetches and the blend. Same arithmetic as lookup() and sampleRows().
 void sampleRowsRgb(const SkyboxTextures& sky, const float* d0, const float* ddx, const float* ddy, int width,
@@ -194,16 +211,7 @@ void sampleRowsRgb(const SkyboxTextures& sky, const float* d0, const float* ddx,
       const uint32_t p00 = tex[j0[size_t(x)] + i0[size_t(x)]], p01 = tex[j0[size_t(x)] + i1[size_t(x)]];
       const uint32_t p10 = tex[j1[size_t(x)] + i0[size_t(x)]], p11 = tex[j1[size_t(x)] + i1[size_t(x)]];
       const uint32_t ia = wa[size_t(x)], ib = wb[size_t(x)];
-      const uint32_t w00 = ((256 - ia) * (256 - ib)) >> 8, w01 = (ia * (256 - ib)) >> 8, w10 = ((256 - ia) * ib) >> 8;
-      const uint32_t w11 = 256 - w00 - w01 - w10;
-      constexpr uint32_t kRB = 0x00FF00FFu;
-      const uint32_t rb = (((p00 & kRB) * w00 + (p01 & kRB) * w01 + (p10 & kRB) * w10 + (p11 & kRB) * w11 +
-                            0x00800080u) >> 8) & kRB;
-      const uint32_t g = (((p00 >> 8) & 0xFFu) * w00 + ((p01 >> 8) & 0xFFu) * w01 + ((p10 >> 8) & 0xFFu) * w10 +
-                          ((p11 >> 8) & 0xFFu) * w11 + 0x80u) >> 8;
-      out[3 * x] = uint8_t(rb >> 16);
-      out[3 * x + 1] = uint8_t(g);
-      out[3 * x + 2] = uint8_t(rb);
+      blendBgr(p00, p01, p10, p11, ia, ib, out + 3 * x);
     }
   }
 }
@@ -220,23 +228,13 @@ void sampleRows(const SkyboxTextures& sky, const float* d0, const float* ddx, co
       const float fx = float(x);
       const float dx = rowX + fx * ddx[0], dy = rowY + fx * ddx[1], dz = rowZ + fx * ddx[2];
       const Tap t = lookup(dx, dy, dz, n);
-      // Bilinear in 8-bit fixed point (as texture units filter), R and B in one multiply.
       const uint32_t* tex = sky.rgb[size_t(t.face)].data();
       const uint32_t p00 = tex[size_t(t.j0) * size_t(n) + size_t(t.i0)];
       const uint32_t p01 = tex[size_t(t.j0) * size_t(n) + size_t(t.i1)];
       const uint32_t p10 = tex[size_t(t.j1) * size_t(n) + size_t(t.i0)];
       const uint32_t p11 = tex[size_t(t.j1) * size_t(n) + size_t(t.i1)];
       const uint32_t ia = uint32_t(t.a * 256.0f + 0.5f), ib = uint32_t(t.b * 256.0f + 0.5f);  // 0..256
-      const uint32_t w00 = ((256 - ia) * (256 - ib)) >> 8, w01 = (ia * (256 - ib)) >> 8, w10 = ((256 - ia) * ib) >> 8;
-      const uint32_t w11 = 256 - w00 - w01 - w10;
-      constexpr uint32_t kRB = 0x00FF00FFu;
-      const uint32_t rb = (((p00 & kRB) * w00 + (p01 & kRB) * w01 + (p10 & kRB) * w10 + (p11 & kRB) * w11 +
-                            0x00800080u) >> 8) & kRB;
-      const uint32_t g = (((p00 >> 8) & 0xFFu) * w00 + ((p01 >> 8) & 0xFFu) * w01 + ((p10 >> 8) & 0xFFu) * w10 +
-                          ((p11 >> 8) & 0xFFu) * w11 + 0x80u) >> 8;
-      out[3 * x] = uint8_t(rb >> 16);
-      out[3 * x + 1] = uint8_t(g);
-      out[3 * x + 2] = uint8_t(rb);
+      blendBgr(p00, p01, p10, p11, ia, ib, out + 3 * x);
       if (depth) {
         const Tap q = nd == n ? t : lookup(dx, dy, dz, nd);
         const uint16_t* dt = sky.depth[size_t(q.face)].data();
