@@ -151,44 +151,28 @@ Eigen::Matrix4d poseFromArray(const py::array_t<double, py::array::c_style | py:
 
 // ---- tasks -----------------------------------------------------------------------------------
 
-py::dict scoreDict(const tasks::EpisodeScore& s) {
-  py::dict d;
-  d["instr_id"] = s.instrId;
-  d["nav_error"] = s.navError;
-  d["oracle_error"] = s.oracleError;
-  d["trajectory_length"] = s.length;
-  d["shortest_length"] = s.shortest;
-  d["success"] = s.success;
-  d["oracle_success"] = s.oracleSuccess;
-  d["spl"] = s.spl;
-  d["ndtw"] = s.ndtw;
-  d["sdtw"] = s.sdtw;
-  d["steps"] = s.steps;
-  d["moves"] = s.moves;
-  d["questions"] = s.questions;
-  d["wrong_answers"] = s.wrongAnswers;
-  d["questions_at_goal"] = s.questionsAtGoal;
-  return d;
-}
-
-py::dict summaryDict(const tasks::MetricSummary& m) {
-  py::dict d;
-  d["episodes"] = m.episodes;
-  d["nav_error"] = m.navError;
-  d["oracle_error"] = m.oracleError;
-  d["success_rate"] = m.successRate;
-  d["oracle_success_rate"] = m.oracleSuccessRate;
-  d["trajectory_length"] = m.length;
-  d["spl"] = m.spl;
-  d["ndtw"] = m.ndtw;
-  d["sdtw"] = m.sdtw;
-  d["steps"] = m.steps;
-  d["questions"] = m.questions;
-  d["move_steps"] = m.moveSteps;
-  d["ask_percentage"] = m.askPercentage;
-  d["wrong_answers"] = m.wrongAnswers;
-  d["questions_at_goal"] = m.questionsAtGoal;
-  return d;
+// A JSON value as Python objects (numbers keep NaN, which JSON text cannot).
+py::object toPython(const nlohmann::json& j) {
+  switch (j.type()) {
+    case nlohmann::json::value_t::null: return py::none();
+    case nlohmann::json::value_t::boolean: return py::bool_(j.get<bool>());
+    case nlohmann::json::value_t::number_integer: return py::int_(j.get<int64_t>());
+    case nlohmann::json::value_t::number_unsigned: return py::int_(j.get<uint64_t>());
+    case nlohmann::json::value_t::number_float: return py::float_(j.get<double>());
+    case nlohmann::json::value_t::string: return py::str(j.get<std::string>());
+    case nlohmann::json::value_t::array: {
+      py::list l;
+      for (const auto& v : j) l.append(toPython(v));
+      return std::move(l);
+    }
+    case nlohmann::json::value_t::object: {
+      py::dict d;
+      for (auto it = j.begin(); it != j.end(); ++it) d[py::str(it.key())] = toPython(it.value());
+      return std::move(d);
+    }
+    default: break;
+  }
+  throw Error("cannot convert a JSON " + std::string(j.type_name()) + " to Python");
 }
 
 }  // namespace
@@ -525,7 +509,7 @@ PYBIND11_MODULE(_core, m) {
     const tasks::Evaluator ev(set, ts, threshold);
     const auto scores = ev.scoreAll(trajs, requireAll);
     py::list eps;
-    for (const auto& s : scores) eps.append(scoreDict(s));
-    return py::make_tuple(summaryDict(tasks::Evaluator::summarize(scores)), eps);
+    for (const auto& s : scores) eps.append(toPython(tasks::scoreJson(s)));
+    return py::make_tuple(toPython(tasks::summaryJson(tasks::Evaluator::summarize(scores))), eps);
   });
 }

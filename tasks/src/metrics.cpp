@@ -161,26 +161,39 @@ MetricSummary Evaluator::summarize(const std::vector<EpisodeScore>& scores) {
   return m;
 }
 
+nlohmann::json summaryJson(const MetricSummary& m) {
+  return {{"episodes", m.episodes},
+          {"nav_error", m.navError},
+          {"oracle_error", m.oracleError},
+          {"success_rate", m.successRate},
+          {"oracle_success_rate", m.oracleSuccessRate},
+          {"trajectory_length", m.length},
+          {"spl", m.spl},
+          {"ndtw", m.ndtw},
+          {"sdtw", m.sdtw},
+          {"steps", m.steps},
+          {"questions", m.questions},
+          {"move_steps", m.moveSteps},
+          {"ask_percentage", m.askPercentage},
+          {"wrong_answers", m.wrongAnswers},
+          {"questions_at_goal", m.questionsAtGoal}};
+}
+
+nlohmann::json scoreJson(const EpisodeScore& s) {
+  return {{"instr_id", s.instrId}, {"nav_error", s.navError}, {"oracle_error", s.oracleError},
+          {"trajectory_length", s.length}, {"shortest_length", s.shortest},
+          {"success", s.success}, {"oracle_success", s.oracleSuccess}, {"spl", s.spl},
+          {"ndtw", s.ndtw}, {"sdtw", s.sdtw}, {"steps", s.steps}, {"moves", s.moves},
+          {"questions", s.questions}, {"wrong_answers", s.wrongAnswers},
+          {"questions_at_goal", s.questionsAtGoal}};
+}
+
 std::string scoresToJson(const MetricSummary& m, const std::vector<EpisodeScore>& scores) {
   using nlohmann::json;
   json j;
-  j["summary"] = {{"episodes", m.episodes},     {"nav_error", m.navError},
-                  {"oracle_error", m.oracleError}, {"success_rate", m.successRate},
-                  {"oracle_success_rate", m.oracleSuccessRate}, {"trajectory_length", m.length},
-                  {"spl", m.spl},               {"ndtw", m.ndtw},
-                  {"sdtw", m.sdtw},             {"steps", m.steps},
-                  {"questions", m.questions},   {"move_steps", m.moveSteps},
-                  {"ask_percentage", m.askPercentage}, {"wrong_answers", m.wrongAnswers},
-                  {"questions_at_goal", m.questionsAtGoal}};
+  j["summary"] = summaryJson(m);
   json eps = json::array();
-  for (const auto& s : scores) {
-    eps.push_back({{"instr_id", s.instrId}, {"nav_error", s.navError}, {"oracle_error", s.oracleError},
-                   {"trajectory_length", s.length}, {"shortest_length", s.shortest},
-                   {"success", s.success}, {"oracle_success", s.oracleSuccess}, {"spl", s.spl},
-                   {"ndtw", s.ndtw}, {"sdtw", s.sdtw}, {"steps", s.steps}, {"moves", s.moves},
-                   {"questions", s.questions}, {"wrong_answers", s.wrongAnswers},
-                   {"questions_at_goal", s.questionsAtGoal}});
-  }
+  for (const auto& s : scores) eps.push_back(scoreJson(s));
   j["episodes"] = std::move(eps);
   return j.dump(2) + "\n";
 }

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "justask/navgraph/nav_graph.h"
 #include "justask/tasks/r2r_tasks.h"
 #include "justask/tasks/trajectory.h"
@@ -67,6 +69,10 @@ class Evaluator {
   double threshold_;
 };
 
+/// One episode's scores and the summary as JSON objects, with the key names of the eval file
+/// (instr_id, nav_error, success, spl, ...; the one mapping of fields to names).
+nlohmann::json scoreJson(const EpisodeScore& score);
+nlohmann::json summaryJson(const MetricSummary& summary);
 /// JSON text {"summary": {...}, "episodes": [...]} of an evaluation.
 std::string scoresToJson(const MetricSummary& summary, const std::vector<EpisodeScore>& scores);
 
