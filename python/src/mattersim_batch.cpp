@@ -97,27 +97,16 @@ PYBIND11_MODULE(MatterSim, m) {
                              "(H, W, 3) uint8, BGR, rows top to bottom; overwritten at the next render")
       .def_property_readonly("depth", [](const BatchState& s) { return s.core->depth(s.i); },
                              "(H, W, 1) uint16 z-depth in 0.25 mm units (metres * 4000); 0 = nothing");
-  py::class_<BatchSimulator>(m, "Simulator")
-      .def(py::init<>())
-      .def("setDatasetPath", [](BatchSimulator& s, const std::string& p) { s.core().setDatasetPath(p); })
-      .def("setNavGraphPath", [](BatchSimulator& s, const std::string& p) { s.core().setNavGraphPath(p); })
-      .def("setRenderingEnabled", [](BatchSimulator& s, bool v) { s.core().setRenderingEnabled(v); })
-      .def("setCameraResolution", [](BatchSimulator& s, int w, int h) { s.core().setCameraResolution(w, h); })
-      .def("setCameraVFOV", [](BatchSimulator& s, double v) { s.core().setCameraVFOV(v); })
-      .def("setElevationLimits", [](BatchSimulator& s, double a, double b) { return s.core().setElevationLimits(a, b); })
-      .def("setDiscretizedViewingAngles", [](BatchSimulator& s, bool v) { s.core().setDiscretizedViewingAngles(v); })
-      .def("setRestrictedNavigation", [](BatchSimulator& s, bool v) { s.core().setRestrictedNavigation(v); })
+  py::class_<BatchSimulator> sim(m, "Simulator");
+  sim.def(py::init<>());
+  bindSharedSimulatorMethods(sim);
+  sim.def("setRestrictedNavigation", [](BatchSimulator& s, bool v) { s.core().setRestrictedNavigation(v); })
       .def("setPreloadingEnabled", [](BatchSimulator& s, bool v) { s.core().setPreloadingEnabled(v); })
       .def("setDepthEnabled", [](BatchSimulator& s, bool v) { s.core().setDepthEnabled(v); })
       .def("setBatchSize", [](BatchSimulator& s, unsigned int v) { s.core().setBatchSize(v); })
       .def("setCacheSize", [](BatchSimulator& s, unsigned int v) { s.core().setCacheSize(v); })
-      .def("setSeed", [](BatchSimulator& s, int v) { s.core().setSeed(v); })
       .def("initialize", &BatchSimulator::initialize)
-      .def("newEpisode", &BatchSimulator::newEpisode)
       .def("newRandomEpisode", &BatchSimulator::newRandomEpisode)
-      .def("getState", &BatchSimulator::getState)
-      .def("makeAction", &BatchSimulator::makeAction)
-      .def("close", [](BatchSimulator& s) { s.core().close(); })
       .def("resetTimers", [](BatchSimulator& s) { s.core().resetTimers(); })
       .def("timingInfo", [](BatchSimulator& s) { return s.core().timingInfo(); });
 }

@@ -61,4 +61,21 @@ inline std::vector<int64_t> actionIndices(const std::vector<int64_t>& indices) {
   return indices;
 }
 
+/// The Simulator methods both APIs have, on a class whose `core()` is its MatterSimCore.
+template <typename Sim>
+void bindSharedSimulatorMethods(py::class_<Sim>& c) {
+  c.def("setDatasetPath", [](Sim& s, const std::string& p) { s.core().setDatasetPath(p); })
+      .def("setNavGraphPath", [](Sim& s, const std::string& p) { s.core().setNavGraphPath(p); })
+      .def("setCameraResolution", [](Sim& s, int w, int h) { s.core().setCameraResolution(w, h); })
+      .def("setCameraVFOV", [](Sim& s, double v) { s.core().setCameraVFOV(v); })
+      .def("setRenderingEnabled", [](Sim& s, bool v) { s.core().setRenderingEnabled(v); })
+      .def("setDiscretizedViewingAngles", [](Sim& s, bool v) { s.core().setDiscretizedViewingAngles(v); })
+      .def("setElevationLimits", [](Sim& s, double a, double b) { return s.core().setElevationLimits(a, b); })
+      .def("setSeed", [](Sim& s, int v) { s.core().setSeed(v); })
+      .def("newEpisode", &Sim::newEpisode)
+      .def("getState", &Sim::getState)
+      .def("makeAction", &Sim::makeAction)
+      .def("close", [](Sim& s) { s.core().close(); });
+}
+
 }  // namespace justask::python

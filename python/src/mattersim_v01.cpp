@@ -76,19 +76,7 @@ PYBIND11_MODULE(MatterSim, m) {
       .def_readonly("rgb", &V01State::rgb, "(H, W, 3) uint8 BGR copy, or None without rendering")
       .def_readonly("location", &V01State::location)
       .def_readonly("navigableLocations", &V01State::navigableLocations);
-  py::class_<V01Simulator>(m, "Simulator")
-      .def(py::init<>())
-      .def("setDatasetPath", [](V01Simulator& s, const std::string& p) { s.core().setDatasetPath(p); })
-      .def("setNavGraphPath", [](V01Simulator& s, const std::string& p) { s.core().setNavGraphPath(p); })
-      .def("setCameraResolution", [](V01Simulator& s, int w, int h) { s.core().setCameraResolution(w, h); })
-      .def("setCameraVFOV", [](V01Simulator& s, double v) { s.core().setCameraVFOV(v); })
-      .def("setRenderingEnabled", [](V01Simulator& s, bool v) { s.core().setRenderingEnabled(v); })
-      .def("setDiscretizedViewingAngles", [](V01Simulator& s, bool v) { s.core().setDiscretizedViewingAngles(v); })
-      .def("setElevationLimits", [](V01Simulator& s, double a, double b) { return s.core().setElevationLimits(a, b); })
-      .def("setSeed", [](V01Simulator& s, int v) { s.core().setSeed(v); })
-      .def("init", [](V01Simulator& s) { s.core().initialize(); })
-      .def("newEpisode", &V01Simulator::newEpisode)
-      .def("getState", &V01Simulator::getState)
-      .def("makeAction", &V01Simulator::makeAction)
-      .def("close", [](V01Simulator& s) { s.core().close(); });
+  py::class_<V01Simulator> sim(m, "Simulator");
+  sim.def(py::init<>()).def("init", [](V01Simulator& s) { s.core().initialize(); });
+  bindSharedSimulatorMethods(sim);
 }
