@@ -107,15 +107,7 @@ def test_state_fields_and_location(connectivity, graph):
 def test_36_view_loop_of_the_feature_scripts(connectivity, graph):
     sim = make_sim(connectivity, True)
     vp = start_viewpoint(graph)
-    for ix in range(36):
-        if ix == 0:
-            sim.newEpisode([graph.scan], [vp], [0], [math.radians(-30)])
-        elif ix % 12 == 0:
-            sim.makeAction([0], [1.0], [1.0])
-        else:
-            sim.makeAction([0], [1.0], [0])
-        s = sim.getState()[0]
-        assert s.viewIndex == ix
+    for ix, s in views_36(sim, graph.scan, vp):  # asserts viewIndex == ix at each step
         assert s.heading == pytest.approx((ix % 12) * math.pi / 6)
         assert s.elevation == pytest.approx((ix // 12 - 1) * math.pi / 6)
 
