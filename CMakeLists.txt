@@ -15,18 +15,32 @@ if(JUSTASK_WERROR)
   add_compile_options(-Werror)
 endif()
 
+# libFuzzer harnesses (fuzz/, `make fuzz`, docs/RELIABILITY.md): clang, every target built with
+# coverage, AddressSanitizer and UndefinedBehaviorSanitizer; only the harness binary is linked
+# with libFuzzer's main.
+option(JUSTASK_FUZZ "Build the libFuzzer harnesses (clang-14; instruments every target)" OFF)
+if(JUSTASK_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "JUSTASK_FUZZ needs clang (CXX=clang++-14 CC=clang-14), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 # Points, directions, poses and rotations (scene, navgraph, renderer public headers).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-# libtorch and ONNX define imported targets used by agent/, train/, bench/ and the tests.
+# ONNX (libonnx): the features' check of a model before OpenCV DNN reads it, and agent's exporter.
+find_package(ONNX REQUIRED)
+# libtorch defines imported targets used by agent/, train/, bench/ and the tests.
 # Without them (-DJUSTASK_TORCH=OFF) only the modules below agent/ and their tests are built:
 # core, scene, navgraph, tasks, renderer and features need neither.
 option(JUSTASK_TORCH "Build the libtorch modules (agent, train), the benchmarks and the justask program" ON)
 if(JUSTASK_TORCH)
   find_package(Torch REQUIRED)
-  find_package(ONNX REQUIRED)
 endif()
 
 # Layers, bottom to top (docs/ARCHITECTURE.md): each links only to the ones below it.
@@ -42,6 +56,11 @@ if(JUSTASK_TORCH)
   add_subdirectory(serve)
   add_subdirectory(bench)
   add_subdirectory(app)
+endif()
+# The fuzz harnesses' bodies (always built: the suite replays their corpora) and, with
+# JUSTASK_FUZZ, the libFuzzer binary. Beside app/: may use every library module.
+if(JUSTASK_TORCH)
+  add_subdirectory(fuzz)
 endif()
 # The Python modules (MatterSim, justask): pybind11, beside app/ (docs/PYTHON.md).
 option(JUSTASK_PYTHON "Build the Python modules (pybind11)" ON)

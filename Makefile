@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 SHARED_DATA ?= ../shared/data
 WERROR ?= $(if $(CI),ON,OFF)
 
-.PHONY: all deps configure build app demo test bench format clean
+.PHONY: all deps configure build app demo test bench fuzz format clean
 
 all: build
 
@@ -45,6 +45,11 @@ bench: app
 	  OPENBLAS_NUM_THREADS=1 ./$(BUILD)/app/justask bench train --graphs $(SHARED_DATA)/matterport/connectivity \
 	    --vocab $(SHARED_DATA)/r2r/train_vocab.txt --tasks $(SHARED_DATA)/r2r/R2R_train.json --json $(BUILD)/bench-train.json; \
 	fi
+
+# libFuzzer harnesses for every loader and the web app's request handlers (docs/RELIABILITY.md):
+# FUZZ_SECONDS per harness (default 60), or FUZZ_RUNS=1000000 to stop at a number of runs.
+fuzz: deps
+	@bash scripts/fuzz.sh
 
 format:
 	@clang-format -i $$(git ls-files '*.h' '*.cpp')

@@ -85,9 +85,8 @@ void addEvalCommand(CLI::App& app) {
   cmd->callback([=] {
     auto set = loadGraphs(*graphs);
     const TaskSet ts = TaskSet::load(*tasks, set.get());
-    const auto trajectories = readTrajectories(*trajs);
     Evaluator ev(*set, ts, *threshold);
-    const auto scores = ev.scoreAll(trajectories);
+    const auto scores = ev.scoreFile(*trajs);
     const auto summary = Evaluator::summarize(scores);
     printSummary(std::cout, summary);
     if (!json->empty()) writeFileAtomic(*json, scoresToJson(summary, scores));

@@ -26,6 +26,8 @@ void addServeOptions(CLI::App* cmd, serve::ServeOptions& o) {
   cmd->add_option("--view-width", o.viewWidth, "Width of the snapshot's view, pixels")->capture_default_str();
   cmd->add_option("--view-height", o.viewHeight, "Height of the snapshot's view, pixels")->capture_default_str();
   cmd->add_option("--epsilon", o.epsilon, "MC's default threshold")->capture_default_str();
+  cmd->add_option("--max-sessions", o.maxOpenSessions, "Unfinished sessions at most (more: 429)")
+      ->check(CLI::Range(1, 4096))->capture_default_str();
 }
 
 }  // namespace

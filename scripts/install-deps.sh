@@ -23,6 +23,8 @@ PACKAGES=(
   chromium
   # the Python modules (python/) and their tests
   pybind11-dev python3-dev python3-pytest
+  # `make fuzz`: libFuzzer harnesses with AddressSanitizer and UBSan
+  clang-14 libclang-rt-14-dev
 )
 
 missing=()

@@ -38,6 +38,7 @@ if(JUSTASK_TORCH)
   justask_module_tests(train justask_train)
   justask_module_tests(serve justask_serve)
   justask_module_tests(app justask_train)
+  justask_module_tests(fuzz justask_fuzz_targets)
 endif()
 
 # The Python modules' tests (python/tests, pytest with JUSTASK_PYTHON's interpreter): the batch

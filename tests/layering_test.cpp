@@ -19,11 +19,12 @@ namespace {
 
 // Module folders, bottom to top. bench and app are both top level: bench may include
 // anything below app, app may include bench. python (the pybind11 modules) sits beside app:
-// it may include every library module but not app; nothing includes it.
+// it may include every library module but not app; nothing includes it. fuzz (the fuzz
+// harnesses) sits beside them on the same terms.
 const std::vector<std::string>& modules() {
   static const std::vector<std::string> kModules = {"core",  "scene", "navgraph", "tasks", "renderer", "features",
                                                     "agent", "train", "serve",    "bench", "app",
-                                                    "python"};
+                                                    "python", "fuzz"};
   return kModules;
 }
 
@@ -39,7 +40,7 @@ int layerOf(const std::string& module) {
 // (callers hand it plain positions and labels), and navgraph knows no tasks.
 bool mayInclude(const std::string& module, const std::string& other) {
   if (module == "renderer" && (other == "navgraph" || other == "tasks")) return false;
-  if (module == "python" && other == "app") return false;
+  if ((module == "python" || module == "fuzz") && (other == "app" || other == "python")) return false;
   return layerOf(other) <= layerOf(module);
 }
 

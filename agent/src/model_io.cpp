@@ -61,6 +61,11 @@ nlohmann::json loadModuleFile(const std::string& path, const std::string& what,
     m.load(weights);
   } catch (const c10::Error& e) {
     throw FormatError(path, "archive", "not a justask " + what + " file (" + e.what_without_backtrace() + ")");
+  } catch (const nlohmann::json::exception& e) {
+    throw FormatError(path, "header", e.what());
+  } catch (const InvalidArgument& e) {
+    // The header's model config (unknown key, bad value): named with the file it came from.
+    throw FormatError(path, "header", e.what());
   }
   return meta;
 }

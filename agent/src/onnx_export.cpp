@@ -141,10 +141,19 @@ NetSpec readOnnx(const std::string& path) {
   NetSpec s;
   s.name = g.name();
   if (g.input_size() < 1) throw FormatError(path, "graph", "no input");
+  // Every number is range-checked in 64 bits before it becomes an int of the spec.
+  auto small = [&](int64_t v, int64_t lo, int64_t hi, const std::string& where, const char* what) {
+    if (v < lo || v > hi) {
+      throw FormatError(path, where, std::string(what) + " " + std::to_string(v) + " outside [" + std::to_string(lo) +
+                                         ", " + std::to_string(hi) + "]");
+    }
+    return int(v);
+  };
   const auto& dims = g.input(0).type().tensor_type().shape().dim();
-  if (dims.size() != 4) throw FormatError(path, "input " + g.input(0).name(), "expected a 4-D input");
-  s.inputChannels = int(dims[1].dim_value());
-  s.inputSize = int(dims[2].dim_value());
+  const std::string inWhere = "input " + g.input(0).name();
+  if (dims.size() != 4) throw FormatError(path, inWhere, "expected a 4-D input");
+  s.inputChannels = small(dims[1].dim_value(), 1, 4096, inWhere, "channels");
+  s.inputSize = small(dims[2].dim_value(), 1, 8192, inWhere, "size");
   std::map<std::string, const onnx::TensorProto*> init;
   for (const auto& t : g.initializer()) init[t.name()] = &t;
   auto floats = [&](const std::string& name, const std::string& where) {
@@ -154,6 +163,7 @@ NetSpec readOnnx(const std::string& path) {
     const onnx::TensorProto& t = *it->second;
     std::vector<float> v;
     if (!t.raw_data().empty()) {
+      if (t.raw_data().size() % sizeof(float) != 0) throw FormatError(path, where, "initializer '" + name + "': torn float data");
       v.resize(t.raw_data().size() / sizeof(float));
       std::memcpy(v.data(), t.raw_data().data(), v.size() * sizeof(float));
     } else {
@@ -163,12 +173,14 @@ NetSpec readOnnx(const std::string& path) {
   };
   std::map<std::string, int> producer{{g.input(0).name(), -1}};
   auto inputOf = [&](const onnx::NodeProto& n, int k, const std::string& where) {
+    if (k >= n.input_size()) throw FormatError(path, where, "expected at least " + std::to_string(k + 1) + " input(s)");
     auto it = producer.find(n.input(k));
     if (it == producer.end()) throw FormatError(path, where, "unknown input tensor '" + n.input(k) + "'");
     return it->second;
   };
   for (const auto& n : g.node()) {
     const std::string where = "node '" + n.name() + "' (" + n.op_type() + ")";
+    if (n.output_size() < 1) throw FormatError(path, where, "no output");
     if (n.op_type() == "Relu") {
       const int p = inputOf(n, 0, where);
       if (p < 0 || s.nodes[size_t(p)].relu) throw FormatError(path, where, "unsupported ReLU placement");
@@ -186,9 +198,9 @@ NetSpec readOnnx(const std::string& path) {
       nd.op = NetOp::Conv;
       const auto k = intsOf(n, "kernel_shape"), st = intsOf(n, "strides"), pads = intsOf(n, "pads");
       if (k.size() != 2 || k[0] != k[1] || n.input_size() != 3) throw FormatError(path, where, "unsupported conv");
-      nd.kernel = int(k[0]);
-      nd.stride = st.empty() ? 1 : int(st[0]);
-      nd.pad = pads.empty() ? 0 : int(pads[0]);
+      nd.kernel = small(k[0], 1, 64, where, "kernel");
+      nd.stride = st.empty() ? 1 : small(st[0], 1, 64, where, "stride");
+      nd.pad = pads.empty() ? 0 : small(pads[0], 0, 64, where, "pad");
       nd.weight = floats(n.input(1), where);
       nd.bias = floats(n.input(2), where);
       nd.outChannels = int(nd.bias.size());
@@ -197,9 +209,9 @@ NetSpec readOnnx(const std::string& path) {
       nd.op = NetOp::MaxPool;
       const auto k = intsOf(n, "kernel_shape"), st = intsOf(n, "strides"), pads = intsOf(n, "pads");
       if (k.size() != 2) throw FormatError(path, where, "unsupported pool");
-      nd.kernel = int(k[0]);
-      nd.stride = st.empty() ? 1 : int(st[0]);
-      nd.pad = pads.empty() ? 0 : int(pads[0]);
+      nd.kernel = small(k[0], 1, 64, where, "kernel");
+      nd.stride = st.empty() ? 1 : small(st[0], 1, 64, where, "stride");
+      nd.pad = pads.empty() ? 0 : small(pads[0], 0, 64, where, "pad");
     } else if (n.op_type() == "Add") {
       nd.op = NetOp::Add;
       nd.inputs.push_back(inputOf(n, 1, where));

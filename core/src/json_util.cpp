@@ -24,4 +24,23 @@ bool isIntegerIn(const nlohmann::json& v, int64_t lo, int64_t hi) {
   return lo <= i && i <= hi;
 }
 
+int intKeyIn(const nlohmann::json& obj, const char* key, int fallback, int64_t lo, int64_t hi,
+             const std::string& source, const std::string& where) {
+  if (!obj.is_object() || !obj.contains(key)) return fallback;
+  const nlohmann::json& v = obj[key];
+  if (!isIntegerIn(v, lo, hi)) {
+    throw FormatError(source, where, std::string("key '") + key + "': expected an integer in [" + std::to_string(lo) +
+                                         ", " + std::to_string(hi) + "], got " + v.dump().substr(0, 40));
+  }
+  return int(v.get<int64_t>());
+}
+
+std::string stringKey(const nlohmann::json& obj, const char* key, const std::string& fallback,
+                      const std::string& source, const std::string& where) {
+  if (!obj.is_object() || !obj.contains(key)) return fallback;
+  const nlohmann::json& v = obj[key];
+  if (!v.is_string()) throw FormatError(source, where, std::string("key '") + key + "': expected a string, got " + v.dump().substr(0, 40));
+  return v.get<std::string>();
+}
+
 }  // namespace justask

@@ -1,6 +1,7 @@
 #include "justask/features/extractor.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -11,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "justask/core/error.h"
+#include "onnx_check.h"
 
 namespace justask::features {
 namespace {
@@ -166,6 +168,11 @@ FeatureExtractor::FeatureExtractor(const ExtractorOptions& options) : impl_(std:
   if (!options.weights.empty()) requireFile(options.weights, "weights");
 
   cv::setNumThreads(options.threads == 0 ? -1 : options.threads);
+  {
+    std::string ext = std::filesystem::path(options.model).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    if (ext == ".onnx") checkOnnxTensors(options.model);
+  }
   try {
     im.net = cv::dnn::readNet(options.model, options.weights);
   } catch (const cv::Exception& e) {

@@ -30,6 +30,7 @@ Vec3f readVec3(const json& j, const std::string& path, const std::string& where,
   for (size_t k = 0; k < 3; ++k) {
     if (!(*it)[k].is_number()) throw FormatError(path, where, std::string("key '") + key + "': expected numbers");
     *out[k] = (*it)[k].get<float>();
+    if (!std::isfinite(*out[k])) throw FormatError(path, where, std::string("key '") + key + "': not a finite float");
   }
   return v;
 }
@@ -68,6 +69,7 @@ std::string semanticJson(const Scene& scene) {
 }
 
 void readSemanticJson(const std::string& path, Scene& scene) {
+  constexpr int64_t kMaxItems = 1 << 24;
   const json j = parseJson(readFile(path), path);
   if (!j.is_object()) throw FormatError(path, "top level", "expected an object");
   scene.levels.clear();
@@ -84,20 +86,22 @@ void readSemanticJson(const std::string& path, Scene& scene) {
     if (!l.is_object() || !l.value("floor_z", json()).is_number() || !l.value("ceiling_z", json()).is_number()) {
       throw FormatError(path, where, "expected {index, floor_z, ceiling_z}");
     }
-    scene.levels.push_back({l.value("index", int(i)), l["floor_z"].get<float>(), l["ceiling_z"].get<float>()});
+    scene.levels.push_back({intKeyIn(l, "index", int(i), 0, kMaxItems, path, where), l["floor_z"].get<float>(),
+                            l["ceiling_z"].get<float>()});
   }
   for (size_t i = 0; i < j["rooms"].size(); ++i) {
     const json& r = j["rooms"][i];
     const std::string where = "room " + std::to_string(i);
     if (!r.is_object()) throw FormatError(path, where, "expected an object");
     Room room;
-    room.index = r.value("index", int(i));
-    const std::string code = r.value("code", std::string("-"));
+    room.index = intKeyIn(r, "index", int(i), 0, kMaxItems, path, where);
+    const std::string code = stringKey(r, "code", "-", path, where);
     if (code.size() != 1) throw FormatError(path, where, "key 'code': expected one character, got '" + code + "'");
     room.code = code[0];
-    room.type = r.value("type", regionTypeName(room.code));
-    room.level = r.value("level", 0);
+    room.type = stringKey(r, "type", regionTypeName(room.code), path, where);
+    room.level = intKeyIn(r, "level", 0, 0, std::max<int64_t>(0, int64_t(scene.levels.size()) - 1), path, where);
     if (r.contains("polygon")) {
+      if (!r["polygon"].is_array()) throw FormatError(path, where, "key 'polygon': expected [[x, y], ...]");
       for (const auto& p : r["polygon"]) {
         if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number()) {
           throw FormatError(path, where, "key 'polygon': expected [[x, y], ...]");
@@ -115,10 +119,10 @@ void readSemanticJson(const std::string& path, Scene& scene) {
     const std::string where = "object " + std::to_string(i);
     if (!o.is_object()) throw FormatError(path, where, "expected an object");
     SceneObject obj;
-    obj.index = o.value("index", int(i));
-    obj.room = o.value("room", -1);
-    obj.categoryName = o.value("category", std::string());
-    obj.category = o.value("category_index", mpcat40Index(obj.categoryName));
+    obj.index = intKeyIn(o, "index", int(i), 0, kMaxItems, path, where);
+    obj.room = intKeyIn(o, "room", -1, -1, int64_t(scene.rooms.size()) - 1, path, where);
+    obj.categoryName = stringKey(o, "category", "", path, where);
+    obj.category = intKeyIn(o, "category_index", mpcat40Index(obj.categoryName), 0, kMpcat40Count - 1, path, where);
     if (obj.category < 0 || obj.category >= kMpcat40Count) {
       throw FormatError(path, where, "unknown mpcat40 category '" + obj.categoryName + "'");
     }

@@ -6,6 +6,8 @@
 #include <signal.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -215,7 +217,14 @@ int Server::start() {
   }
   if (m.port <= 0) throw IoError("serve: cannot listen on " + m.o.host + ":" + std::to_string(m.o.port));
   m.started = true;
-  m.thread = std::thread([&m] { m.http.listen_after_bind(); });
+  auto ended = std::make_shared<std::atomic<bool>>(false);
+  m.thread = std::thread([&m, ended] {
+    m.http.listen_after_bind();
+    *ended = true;
+  });
+  // Returns once the accept loop runs: httplib's stop() before that does nothing, and the loop
+  // would then never end (a server started and stopped at once hung in its destructor).
+  while (!m.http.is_running() && !*ended) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   return m.port;
 }
 

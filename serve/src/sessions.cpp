@@ -38,10 +38,6 @@ namespace justask::serve {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-Reply errorReply(int status, const std::string& field, const std::string& message) {
-  return {status, json{{"error", message}, {"field", field}}};
-}
-
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -588,26 +584,14 @@ Reply SessionManager::sessions() {
 }
 
 Reply SessionManager::create(const std::string& body) {
-  const json j = json::parse(body, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) return errorReply(400, "body", "the body is not a JSON object");
-  if (!j.contains("episode") || !j["episode"].is_string()) {
-    return errorReply(400, "episode", "'episode' must be an episode id (a string)");
-  }
-  const std::string episode = j["episode"].get<std::string>();
+  auto parsed = parseCreateRequest(body);
+  if (auto* error = std::get_if<Reply>(&parsed)) return *error;
+  const CreateRequest& req = std::get<CreateRequest>(parsed);
+  const std::string& episode = req.episode;
   const int ep = impl_->episodeIndex(episode);
   if (ep < 0) return errorReply(404, "episode", "unknown episode '" + episode.substr(0, 80) + "'");
-  const std::string policy = j.contains("policy") && j["policy"].is_string() ? j["policy"].get<std::string>() : "asa";
-  if (j.contains("policy") && !j["policy"].is_string()) return errorReply(400, "policy", "'policy' must be a string");
-  if (policy != "asa" && policy != "mc" && policy != "base" && policy != "person") {
-    return errorReply(400, "policy", "policy must be asa, mc, base or person, got '" + policy.substr(0, 40) + "'");
-  }
-  double epsilon = impl_->o.epsilon;
-  if (j.contains("epsilon")) {
-    if (!j["epsilon"].is_number() || !(j["epsilon"].get<double>() >= 0 && j["epsilon"].get<double>() <= 1)) {
-      return errorReply(400, "epsilon", "'epsilon' must be a number in [0, 1]");
-    }
-    epsilon = j["epsilon"].get<double>();
-  }
+  const std::string& policy = req.policy;
+  const double epsilon = req.epsilon.value_or(impl_->o.epsilon);
   auto s = std::make_unique<Session>();
   s->id = randomHex(16);
   s->episode = episode;
@@ -619,10 +603,18 @@ Reply SessionManager::create(const std::string& body) {
   std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
   s->created = buf;
   const json meta = {{"id", s->id}, {"episode", episode}, {"policy", policy}, {"epsilon", epsilon}, {"created", s->created}};
-  writeFileAtomic(impl_->metaPath(s->id), meta.dump() + "\n");
   Session* raw = s.get();
   {
     std::lock_guard<std::mutex> lock(impl_->sessionsMutex);
+    int open = 0;
+    for (auto& [id, other] : impl_->sessions) {
+      std::lock_guard<std::mutex> sl(other->m);
+      open += !other->logged && other->phase != Phase::Finished && other->phase != Phase::Failed;
+    }
+    if (open >= impl_->o.maxOpenSessions) {
+      return errorReply(429, "session", std::to_string(open) + " sessions are open (the limit, --max-sessions): finish one first");
+    }
+    writeFileAtomic(impl_->metaPath(raw->id), meta.dump() + "\n");
     impl_->sessions[s->id] = std::move(s);
   }
   Reply r = impl_->stateOf(*raw);
@@ -640,27 +632,15 @@ Reply SessionManager::answer(const std::string& id, const std::string& body) {
   Session* sp = impl_->find(id);
   if (!sp) return errorReply(404, "session", "unknown session '" + id.substr(0, 40) + "'");
   Session& s = *sp;
-  const json j = json::parse(body, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) return errorReply(400, "body", "the body is not a JSON object");
-  if (!j.contains("question") || !j["question"].is_number_integer()) {
-    return errorReply(400, "question", "'question' must be the number of the question answered (an integer)");
-  }
-  const bool dontKnow = j.contains("dont_know") && j["dont_know"].is_boolean() && j["dont_know"].get<bool>();
-  if (j.contains("dont_know") && !j["dont_know"].is_boolean()) return errorReply(400, "dont_know", "'dont_know' must be true or false");
-  if (!dontKnow && (!j.contains("label") || !j["label"].is_number_integer())) {
-    return errorReply(400, "label", "'label' must be a marker number (an integer, 0 = stop here)");
-  }
-  double seconds = -1;
-  if (j.contains("seconds")) {
-    if (!j["seconds"].is_number() || !(j["seconds"].get<double>() >= 0 && j["seconds"].get<double>() < 86400)) {
-      return errorReply(400, "seconds", "'seconds' must be a number of seconds in [0, 86400)");
-    }
-    seconds = j["seconds"].get<double>();
-  }
+  auto parsed = parseAnswerRequest(body);
+  if (auto* error = std::get_if<Reply>(&parsed)) return *error;
+  const AnswerRequest& req = std::get<AnswerRequest>(parsed);
+  const bool dontKnow = req.dontKnow;
+  const double seconds = req.seconds;
   impl_->ensureStarted(s);
   std::unique_lock<std::mutex> lock(s.m);
   Impl::waitSettled(s, lock);
-  const int number = j["question"].get<int>();
+  const int number = req.question;
   if (s.phase != Phase::Asking) {
     return errorReply(409, "question", std::string("no question is waiting for an answer (the session is ") +
                                            phaseName(s.phase) + ")");
@@ -671,7 +651,7 @@ Reply SessionManager::answer(const std::string& id, const std::string& body) {
   }
   if (dontKnow && s.policy == "person") return errorReply(422, "dont_know", "a person acting as the agent chooses a move or stops");
   const int n = int(s.asked.candidates.size());
-  const int label = dontKnow ? 0 : j["label"].get<int>();
+  const int label = dontKnow ? 0 : req.label;
   if (label < 0 || label > n) {
     return errorReply(422, "label", "label " + std::to_string(label) + " is not a marker of question " +
                                         std::to_string(number) + " (0 to " + std::to_string(n) + ")");

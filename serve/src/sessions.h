@@ -10,18 +10,10 @@
 #include <memory>
 #include <string>
 
+#include "justask/serve/api_requests.h"
 #include "justask/serve/server.h"
 
 namespace justask::serve {
-
-/// An API reply: HTTP status and JSON body. Errors are {"error": text, "field": name}.
-struct Reply {
-  int status = 200;
-  nlohmann::json body;
-};
-
-/// A 4xx reply naming the offending field.
-Reply errorReply(int status, const std::string& field, const std::string& message);
 
 class SessionManager {
  public:

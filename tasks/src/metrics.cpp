@@ -130,6 +130,15 @@ std::vector<EpisodeScore> Evaluator::scoreAll(const std::vector<Trajectory>& ts,
   return out;
 }
 
+std::vector<EpisodeScore> Evaluator::scoreFile(const std::string& path, bool requireAll) const {
+  const auto trajectories = readTrajectories(path);
+  try {
+    return scoreAll(trajectories, requireAll);
+  } catch (const InvalidArgument& e) {
+    throw FormatError(path, "scoring", e.what());
+  }
+}
+
 MetricSummary Evaluator::summarize(const std::vector<EpisodeScore>& scores) {
   MetricSummary m;
   m.episodes = scores.size();

@@ -261,7 +261,8 @@ TEST(FeatureExtractor, MissingAndGarbageFiles) {
     EXPECT_EQ(e.file(), o.model);
     msg = e.what();
     EXPECT_NE(msg.find("garbage.onnx"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("OpenCV"), std::string::npos) << msg;
+    // Refused by justask's check of the model's tensors, before OpenCV reads it.
+    EXPECT_NE(msg.find("not an ONNX model"), std::string::npos) << msg;
   }
 
   o.model = dir + "/model.prototxt";

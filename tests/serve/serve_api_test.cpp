@@ -413,6 +413,20 @@ TEST_F(ServeTest, SeveralSessionsAtOnce) {
   for (const auto& r : log) EXPECT_EQ(r.questions.size(), 3u) << r.instrId;
 }
 
+TEST_F(ServeTest, OpenSessionsAreCappedAndAFinishedOneFreesItsPlace) {
+  options_.maxOpenSessions = 2;
+  restart();
+  json a = startSession("mc", 0);
+  startSession("mc", 1);
+  const json refused = api_->post("/api/sessions", json{{"episode", firstEpisode(2)}, {"policy", "mc"}}.dump(), 429);
+  EXPECT_EQ(refused["field"], "session");
+  EXPECT_NE(refused["error"].get<std::string>().find("--max-sessions"), std::string::npos) << refused.dump();
+  EXPECT_EQ(api_->get("/api/sessions")["sessions"].size(), 2u);  // nothing half-made
+  while (a["status"] == "asking") a = answer(a, 0);
+  ASSERT_EQ(a["status"], "finished") << a.dump();
+  startSession("mc", 2);
+}
+
 TEST_F(ServeTest, APersonAsTheAgentAndTheOtherPolicies) {
   json p = startSession("person");
   ASSERT_EQ(p["status"], "asking");

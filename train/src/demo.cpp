@@ -72,7 +72,7 @@ void runDemo(const DemoOptions& d) {
     const auto trajs = runBaseline(parseBaselineAgent(name), graphs, tasks, d.seed);
     const std::string file = joinPath(d.out, std::string("trajectories/") + name + ".json");
     writeTrajectories(file, trajs);
-    const auto scores = ev.scoreAll(readTrajectories(file));
+    const auto scores = ev.scoreFile(file);
     const auto m = Evaluator::summarize(scores);
     writeFileAtomic(joinPath(d.out, std::string("results/") + name + ".json"), scoresToJson(m, scores));
     std::printf("   %-9s %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f %7.2f\n", name, m.navError, m.successRate,

@@ -75,7 +75,7 @@ void runDemoAgents(const DemoAgentOptions& o) {
     data.val = agent::prepareEpisodes(valSeen, *world.graphs, vocab);
     // The shipped agents' training config (assets/agents/procedural_config.json).
     const std::string configFile = joinPath(shippedAgentsDir(), "procedural_config.json");
-    TrainConfig c = TrainConfig::fromJson(parseJson(readFile(configFile), configFile));
+    TrainConfig c = TrainConfig::loadFile(configFile);
     c.model.vocabSize = vocab.size();
     c.model.featureSize = all.dim();
     c.iterations = o.baseIterations;

@@ -105,9 +105,24 @@ torch::serialize::InputArchive openCheckpoint(const std::string& path) {
 
 }  // namespace
 
-json readCheckpointState(const std::string& path) {
+json readCheckpointState(const std::string& path, const std::string& key) {
   auto ar = openCheckpoint(path);
-  return parseJson(agent::readString(ar, "state"), path);
+  // A file of another kind (an agent file, a speaker's checkpoint for an agent's run) is named
+  // as such before anything is built from it.
+  torch::serialize::InputArchive weights;
+  if (!ar.try_read(key, weights)) {
+    throw FormatError(path, key, "not a checkpoint of this kind of run (no '" + key +
+                                     "' weights; an agent or speaker file, or another run's checkpoint?)");
+  }
+  std::string state;
+  try {
+    state = agent::readString(ar, "state");
+  } catch (const c10::Error&) {
+    throw FormatError(path, "state", "not a training checkpoint (no training state)");
+  }
+  const json j = parseJson(state, path);
+  if (!j.is_object()) throw FormatError(path, "state", "the training state is not a JSON object");
+  return j;
 }
 
 void restoreCheckpoint(const std::string& path, const std::string& key, torch::nn::Module& module,

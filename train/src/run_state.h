@@ -32,9 +32,11 @@ void truncateLog(const std::string& path, int iteration, bool csv);
 /// generator and a JSON state (iteration, own RNG, options...), written atomically.
 void writeCheckpoint(const std::string& path, const std::string& key, const torch::nn::Module& module,
                      const torch::optim::Optimizer& optim, const nlohmann::json& state);
-/// The JSON state of a checkpoint (read first: it holds the config the module is built with).
-/// IoError when the file is missing, FormatError naming it when unreadable.
-nlohmann::json readCheckpointState(const std::string& path);
+/// The JSON state of a checkpoint whose module is stored under `key` (read first: it holds the
+/// config the module is built with). IoError when the file is missing; FormatError naming it
+/// when unreadable or of another kind (no `key` weights or no state: an agent file, another
+/// trainer's checkpoint).
+nlohmann::json readCheckpointState(const std::string& path, const std::string& key);
 /// Restores the module under `key`, the optimizer and torch's CPU generator from a checkpoint.
 void restoreCheckpoint(const std::string& path, const std::string& key, torch::nn::Module& module,
                        torch::optim::Optimizer& optim);

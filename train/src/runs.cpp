@@ -44,10 +44,10 @@ agent::LoadedAgent loadCheckedAgent(const std::string& file, const World& w, con
 
 TrainConfig startConfig(const std::string& configFile, const std::string& out, bool resume) {
   TrainConfig config;
-  if (!configFile.empty()) config = TrainConfig::fromJson(parseJson(readFile(configFile), configFile));
+  if (!configFile.empty()) config = TrainConfig::loadFile(configFile);
   const std::string stored = joinPath(out, "config.json");
   if (resume && fs::exists(stored)) {
-    config.iterations = TrainConfig::fromJson(parseJson(readFile(stored), stored)).iterations;
+    config.iterations = TrainConfig::loadFile(stored).iterations;
   }
   return config;
 }

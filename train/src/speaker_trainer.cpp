@@ -134,7 +134,7 @@ SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& oIn, const AgentWorl
   double elapsedBefore = 0;
   int startIter = 0;
   if (resume) {
-    const nlohmann::json st = readCheckpointState(ckptPath);
+    const nlohmann::json st = readCheckpointState(ckptPath, "speaker");
     try {
       o.model = agent::SpeakerConfig::fromJson(st.at("model"));
       o.batchSize = st.at("batch_size").get<int>();

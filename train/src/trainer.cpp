@@ -131,6 +131,15 @@ TrainConfig TrainConfig::fromJson(const nlohmann::json& j, TrainConfig c) {
 
 TrainConfig TrainConfig::fromJson(const nlohmann::json& j) { return fromJson(j, TrainConfig{}); }
 
+TrainConfig TrainConfig::loadFile(const std::string& path, TrainConfig base) {
+  const json j = parseJson(readFile(path), path);
+  try {
+    return fromJson(j, std::move(base));
+  } catch (const InvalidArgument& e) {
+    throw FormatError(path, "config", e.what());
+  }
+}
+
 EvalOptions validationOptions(const TrainConfig& c) {
   EvalOptions e;
   e.policy = c.policy;
@@ -212,15 +221,21 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
   int bestIter = 0;
   double elapsedBefore = 0;
   if (resume) {
-    const json st = readCheckpointState(ckptPath);
-    config = TrainConfig::fromJson(st.at("config"));
+    const json st = readCheckpointState(ckptPath, "model");
+    try {
+      config = TrainConfig::fromJson(st.at("config"));
+      setRngState(rng, st.at("rng").get<std::string>());
+      startIter = st.at("iteration").get<int>();
+      bestSr = st.value("best_sr", -1.0);
+      bestIter = st.value("best_iteration", 0);
+      elapsedBefore = st.value("seconds", 0.0);
+    } catch (const nlohmann::json::exception& e) {
+      throw FormatError(ckptPath, "state", e.what());
+    } catch (const InvalidArgument& e) {
+      throw FormatError(ckptPath, "state", e.what());
+    }
     config.iterations = configIn.iterations;  // the caller decides where the resumed run ends
     config.maxMinutes = configIn.maxMinutes;
-    setRngState(rng, st.at("rng").get<std::string>());
-    startIter = st.at("iteration").get<int>();
-    bestSr = st.value("best_sr", -1.0);
-    bestIter = st.value("best_iteration", 0);
-    elapsedBefore = st.value("seconds", 0.0);
   }
 
   torch::manual_seed(config.seed);

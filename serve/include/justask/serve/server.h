@@ -34,6 +34,9 @@ struct ServeOptions {
   int maxQuestions = 10;
   int maxActions = 35;
   int threads = 8;        ///< HTTP worker threads
+  /// Sessions not yet finished at most (each holds a rollout thread waiting for its person);
+  /// creating one more is refused with 429 until one finishes.
+  int maxOpenSessions = 64;
 };
 
 /// The folder of the page's files: $JUSTASK_WEB, next to the executable (../serve/web,

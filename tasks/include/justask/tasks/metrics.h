@@ -58,6 +58,9 @@ class Evaluator {
   EpisodeScore score(const Trajectory& t) const;
   /// Scores every trajectory. With `requireAll`, every episode of the tasks needs one.
   std::vector<EpisodeScore> scoreAll(const std::vector<Trajectory>& ts, bool requireAll = true) const;
+  /// Reads a trajectory file (trajectory.h) and scores it as scoreAll; every error names the
+  /// file (FormatError "<path>: scoring: <what>", IoError).
+  std::vector<EpisodeScore> scoreFile(const std::string& path, bool requireAll = true) const;
   static MetricSummary summarize(const std::vector<EpisodeScore>& scores);
   /// nDTW of a viewpoint path against a reference path (indices into `graph`).
   static double ndtw(const navgraph::NavGraph& graph, const std::vector<int>& path,

@@ -55,6 +55,9 @@ struct TrainConfig : ActingOptions {
   /// naming the key. "model" is a nested ModelConfig object.
   static TrainConfig fromJson(const nlohmann::json& j, TrainConfig base);
   static TrainConfig fromJson(const nlohmann::json& j);
+  /// A JSON config file (`--config`, a run's config.json) over `base`; every error names the
+  /// file (FormatError "<path>: config: <what>").
+  static TrainConfig loadFile(const std::string& path, TrainConfig base = {});
 };
 
 /// The data of a training run.
