@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 SHARED_DATA ?= ../shared/data
 WERROR ?= $(if $(CI),ON,OFF)
 
-.PHONY: all deps configure build app demo test bench format clean
+.PHONY: all deps configure build app demo test kill-test bench format clean
 
 all: build
 
@@ -31,6 +31,10 @@ demo: app
 test: build
 	cd $(BUILD) && { ctest --output-on-failure -j $(JOBS); status=$$?; \
 	  bash $(CURDIR)/scripts/skip-summary.sh Testing/Temporary/LastTest.log; exit $$status; }
+
+# The crash-consistency run of docs/RELIABILITY.md: 20 kills per resumable job, the full disk.
+kill-test: app
+	/usr/bin/python3 scripts/kill_schedule.py --justask $(BUILD)/app/justask --kills 20 --full-disk
 
 bench: app
 	@if [ -d $(SHARED_DATA)/matterport/connectivity ]; then \

@@ -29,6 +29,7 @@ void addCnnCommand(CLI::App& app) {
   tr->add_option("--threads", o->threads, "Torch and OpenBLAS threads (0 = their own defaults)")->capture_default_str();
   tr->add_option("--max-viewpoints", o->maxViewpointsPerScan, "Viewpoints per scan at most (0 = all)")
       ->capture_default_str();
+  tr->add_flag("--resume", o->resume, "Go on from the per-epoch checkpoint <out>.checkpoint.pt (same settings)");
   tr->callback([o] {
     std::ostringstream c;
     c << "justask cnn train --dataset " << o->dataset << " --out " << o->out << " --views " << o->viewsPerViewpoint

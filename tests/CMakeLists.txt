@@ -38,6 +38,13 @@ if(JUSTASK_TORCH)
   justask_module_tests(train justask_train)
   justask_module_tests(serve justask_serve)
   justask_module_tests(app justask_train)
+  # Crash consistency (docs/RELIABILITY.md): every resumable job killed with SIGKILL at 3 random
+  # moments (the seed is printed) and resumed to the uninterrupted run's output, and the main
+  # writers under a file-size limit. `make kill-test` runs the documented 20 kills per job.
+  add_test(NAME kill_schedule
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/kill_schedule.py
+                   --justask $<TARGET_FILE:justask> --kills 3 --full-disk --quick)
+  set_tests_properties(kill_schedule PROPERTIES TIMEOUT 900)
 endif()
 
 # The Python modules' tests (python/tests, pytest with JUSTASK_PYTHON's interpreter): the batch

@@ -25,15 +25,30 @@ std::string readString(torch::serialize::InputArchive& ar, const std::string& ke
 }
 
 void saveArchiveAtomic(torch::serialize::OutputArchive& ar, const std::string& path) {
-  const std::string tmp = path + ".tmp";
+  // Streamed into an AtomicFile (a unique temporary name, every write checked, fsync, rename):
+  // a kill or a full disk never leaves a short archive under `path`. After a failed write the
+  // rest is swallowed, not refused: torch's zip writer, told of a short write, throws again from
+  // its destructor and terminates the process. The IoError (naming `path`) is thrown afterwards.
+  AtomicFile file(path);
+  std::exception_ptr writeError;
+  const auto sink = [&](const void* data, size_t size) -> size_t {
+    if (!writeError) {
+      try {
+        file.write(static_cast<const char*>(data), size);
+      } catch (...) {
+        writeError = std::current_exception();
+      }
+    }
+    return size;
+  };
   try {
-    ar.save_to(tmp);
+    ar.save_to(sink);
   } catch (const c10::Error& e) {
-    throw IoError("cannot write " + tmp + ": " + e.what_without_backtrace());
+    if (writeError) std::rethrow_exception(writeError);
+    throw IoError(path + ": cannot write: " + e.what_without_backtrace());
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw IoError("cannot rename " + tmp + " to " + path + ": " + ec.message());
+  if (writeError) std::rethrow_exception(writeError);
+  file.commit();
 }
 
 void saveModuleFile(const std::string& path, torch::nn::Module& module, const nlohmann::json& meta) {

@@ -7,7 +7,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <cstdlib>
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -77,10 +79,10 @@ AtomicFile::~AtomicFile() {
 void AtomicFile::write(const char* data, size_t size) {
   if (!file_) {
     file_ = std::fopen(tmp_.c_str(), "wb");
-    if (!file_) throw IoError(tmp_ + ": cannot open for writing: " + std::strerror(errno));
+    if (!file_) throw IoError(path_ + ": cannot open " + tmp_ + " for writing: " + std::strerror(errno));
   }
   if (size && std::fwrite(data, 1, size, static_cast<FILE*>(file_)) != size) {
-    throw IoError(tmp_ + ": write failed: " + std::strerror(errno));
+    throw IoError(path_ + ": write failed: " + std::strerror(errno));
   }
 }
 
@@ -94,15 +96,15 @@ void AtomicFile::commit() {
       ok = false;
       err = errno;
     }
-    if (!ok) throw IoError(tmp_ + ": write failed: " + std::strerror(err));
+    if (!ok) throw IoError(path_ + ": write failed: " + std::strerror(err));
   } else {
     // Written by name (or empty): sync what is there, create it if nothing is.
     const int fd = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
-    if (fd < 0) throw IoError(tmp_ + ": cannot open: " + std::strerror(errno));
+    if (fd < 0) throw IoError(path_ + ": cannot open " + tmp_ + ": " + std::strerror(errno));
     const bool ok = ::fsync(fd) == 0;
     const int err = errno;
     ::close(fd);
-    if (!ok) throw IoError(tmp_ + ": fsync failed: " + std::strerror(err));
+    if (!ok) throw IoError(path_ + ": fsync failed: " + std::strerror(err));
   }
   if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
     throw IoError(path_ + ": cannot rename temporary file into place: " + std::strerror(errno));
@@ -114,6 +116,25 @@ void writeFileAtomic(const std::string& path, const std::string& content) {
   AtomicFile f(path);
   f.write(content.data(), content.size());
   f.commit();
+}
+
+void removeStaleTemporaries(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    const size_t at = name.rfind(".tmp.");
+    if (at == std::string::npos || !e.is_regular_file(ec)) continue;
+    // ".tmp.<pid>.<n>": the writer's process id.
+    const std::string rest = name.substr(at + 5);
+    const size_t dot = rest.find('.');
+    if (dot == std::string::npos || dot == 0) continue;
+    char* end = nullptr;
+    const long pid = std::strtol(rest.c_str(), &end, 10);
+    if (end != rest.c_str() + dot || pid <= 0) continue;
+    if (pid != long(::getpid()) && ::kill(pid_t(pid), 0) != 0 && errno == ESRCH) fs::remove(e.path(), ec);
+  }
 }
 
 std::string joinPath(const std::string& dir, const std::string& name) {

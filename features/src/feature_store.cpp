@@ -229,6 +229,11 @@ const char* const kColumns[] = {"scanId", "viewpointId", "image_w", "image_h", "
 class QuietHdf5 {
  public:
   QuietHdf5() {
+    // No HDF5 clean-up at exit: a file whose close failed (a full disk) stays registered, and
+    // HDF5's exit handler closing it again crashes (SIGSEGV in H5F__close_cb, HDF5 1.10), which
+    // turned the error's exit status 1 into 139. Every file is closed explicitly before use.
+    static const bool noAtexit = H5dont_atexit() >= 0;
+    (void)noAtexit;
     H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   }
@@ -253,6 +258,12 @@ class H5Handle {
   H5Handle& operator=(const H5Handle&) = delete;
   hid_t get() const { return id_; }
   bool ok() const { return id_ >= 0; }
+  /// Closes now, for the callers that must know whether it worked (a file's last writes).
+  herr_t close() {
+    const herr_t r = id_ >= 0 ? closer_(id_) : 0;
+    id_ = -1;
+    return r;
+  }
 
  private:
   hid_t id_;
@@ -646,7 +657,7 @@ void writeHdf5(const FeatureStore& store, const std::string& path, Precision pre
   const std::string& tmp = atomic.tempPath();
   {
     H5Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
-    if (!file.ok()) throw IoError("cannot create HDF5 file " + tmp);
+    if (!file.ok()) throw IoError(path + ": cannot create the HDF5 file " + tmp);
     H5Handle half(precision == Precision::Float16 ? makeHalfType() : H5Tcopy(H5T_IEEE_F32LE),
                   H5Tclose);
     if (!half.ok()) throw IoError("cannot make the HDF5 data type");
@@ -661,7 +672,7 @@ void writeHdf5(const FeatureStore& store, const std::string& path, Precision pre
       H5Handle ds(H5Dcreate2(file.get(), kv.first.c_str(), half.get(), space.get(), H5P_DEFAULT,
                              dcpl.get(), H5P_DEFAULT),
                   H5Dclose);
-      if (!ds.ok()) throw IoError("cannot create dataset '" + kv.first + "' in " + tmp);
+      if (!ds.ok()) throw IoError(path + ": cannot create dataset '" + kv.first + "'");
       herr_t st;
       if (precision == Precision::Float16) {
         halves.resize(vf.data.size());
@@ -670,15 +681,23 @@ void writeHdf5(const FeatureStore& store, const std::string& path, Precision pre
       } else {
         st = H5Dwrite(ds.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, vf.data.data());
       }
-      if (st < 0) throw IoError("cannot write dataset '" + kv.first + "' in " + tmp);
-      writeStringAttr(ds.get(), "scan", vf.scan);
-      writeStringAttr(ds.get(), "viewpoint", vf.viewpoint);
-      writeScalarAttr(ds.get(), "image_w", H5T_STD_I32LE, H5T_NATIVE_INT, vf.imageW);
-      writeScalarAttr(ds.get(), "image_h", H5T_STD_I32LE, H5T_NATIVE_INT, vf.imageH);
-      writeScalarAttr(ds.get(), "vfov", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, vf.vfov);
+      if (st < 0) throw IoError(path + ": cannot write dataset '" + kv.first + "'");
+      try {
+        writeStringAttr(ds.get(), "scan", vf.scan);
+        writeStringAttr(ds.get(), "viewpoint", vf.viewpoint);
+        writeScalarAttr(ds.get(), "image_w", H5T_STD_I32LE, H5T_NATIVE_INT, vf.imageW);
+        writeScalarAttr(ds.get(), "image_h", H5T_STD_I32LE, H5T_NATIVE_INT, vf.imageH);
+        writeScalarAttr(ds.get(), "vfov", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, vf.vfov);
+      } catch (const IoError& e) {
+        throw IoError(path + ": dataset '" + kv.first + "': " + e.what());
+      }
+      if (ds.close() < 0) throw IoError(path + ": cannot write dataset '" + kv.first + "'");
     }
-    if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) throw IoError("cannot flush " + tmp);
-  }  // the HDF5 file is closed here, before it is synced and renamed
+    // The last metadata reaches the file in flush and close: either failing (a full disk) is an
+    // error, so a short file is never renamed into place.
+    if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) throw IoError(path + ": cannot flush the HDF5 file");
+    if (file.close() < 0) throw IoError(path + ": cannot close the HDF5 file");
+  }
   atomic.commit();
 }
 

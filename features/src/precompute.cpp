@@ -19,6 +19,7 @@
 #include <sstream>
 #include <thread>
 
+#include "justask/core/append_log.h"
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
 #include "justask/core/json_util.h"
@@ -153,41 +154,6 @@ LogContents readLog(const std::string& path) {
   }
   return c;
 }
-
-/// An append-only file descriptor; every append is one write() followed by fdatasync().
-class LogWriter {
- public:
-  LogWriter(const std::string& path, size_t keepBytes, const std::string& header) : path_(path) {
-    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT, 0644);
-    if (fd_ < 0) throw IoError("cannot open the work log " + path + ": " + std::strerror(errno));
-    if (::ftruncate(fd_, off_t(keepBytes)) != 0 || ::lseek(fd_, off_t(keepBytes), SEEK_SET) < 0) {
-      ::close(fd_);
-      throw IoError("cannot truncate the work log " + path + ": " + std::strerror(errno));
-    }
-    if (!header.empty()) append(header);
-  }
-  ~LogWriter() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  LogWriter(const LogWriter&) = delete;
-  LogWriter& operator=(const LogWriter&) = delete;
-  void append(const std::string& bytes) {
-    size_t off = 0;
-    while (off < bytes.size()) {
-      const ssize_t n = ::write(fd_, bytes.data() + off, bytes.size() - off);
-      if (n < 0) {
-        if (errno == EINTR) continue;
-        throw IoError("cannot write the work log " + path_ + ": " + std::strerror(errno));
-      }
-      off += size_t(n);
-    }
-    if (::fdatasync(fd_) != 0) throw IoError("cannot sync the work log " + path_ + ": " + std::strerror(errno));
-  }
-
- private:
-  std::string path_;
-  int fd_ = -1;
-};
 
 std::string fileDigest(const std::string& path) {
   const std::string bytes = readFile(path);
@@ -448,7 +414,10 @@ PrecomputeResult precomputeFeatures(const PrecomputeOptions& opt) {
     if (!parent.empty()) fs::create_directories(parent, ec);
     if (ec) throw IoError("features: cannot create the folder " + parent.string() + ": " + ec.message());
   }
-  LogWriter writer(logPath, freshLog ? 0 : log.goodBytes, header);
+  // The valid prefix is kept (a torn record cut off, with a message) and appended to.
+  if (!freshLog) truncateAppendedLog(logPath, log.goodBytes, "a torn record");
+  AppendLog writer(logPath, freshLog);
+  if (freshLog) writer.append(header);
 
   // 4. Render (thread) -> bounded queue -> CNN (this thread) -> work log.
   renderer::RenderSettings rs;

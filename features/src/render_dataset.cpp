@@ -34,16 +34,6 @@ bool allExist(const std::string& dir, const std::vector<std::string>& names) {
   return true;
 }
 
-/// Removes temporary files that a killed run left behind (`<name>.tmp.<pid>.<n>`).
-void removeStaleTemporaries(const std::string& dir) {
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) return;
-  for (const auto& e : fs::directory_iterator(dir, ec)) {
-    const std::string name = e.path().filename().string();
-    if (e.is_regular_file(ec) && name.find(".tmp.") != std::string::npos) fs::remove(e.path(), ec);
-  }
-}
-
 /// One scan of a dataset job: where its files go and which viewpoints are still to render.
 struct ScanJob {
   DatasetScan scan;
@@ -123,8 +113,8 @@ RenderDatasetResult renderDataset(const std::string& dataset, const std::vector<
   size_t done = res.skipped;
   bar.update(done);
   for (const ScanJob& j : jobs) {
-    if (j.todo.empty()) continue;
     removeStaleTemporaries(j.dir);
+    if (j.todo.empty()) continue;
     scene::LoadOptions lo;
     lo.yUp = job.yUp;
     renderer->setScene(scene::loadScene(j.scan.mesh, lo));

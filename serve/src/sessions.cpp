@@ -13,12 +13,14 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <set>
 #include <optional>
 #include <random>
 #include <sstream>
 #include <thread>
 #include <vector>
 
+#include "justask/core/append_log.h"
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
 #include "justask/core/timer.h"
@@ -46,25 +48,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kStep = kPi / 6;  // 30 degrees
-
-// Appends one line and fsyncs it: the line is on disk when this returns (IoError otherwise).
-void appendLine(const std::string& path, const std::string& line) {
-  const std::string data = line + "\n";
-  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0) throw IoError(path + ": cannot open for appending");
-  size_t done = 0;
-  while (done < data.size()) {
-    const ssize_t n = ::write(fd, data.data() + done, data.size() - done);
-    if (n <= 0) {
-      ::close(fd);
-      throw IoError(path + ": cannot append");
-    }
-    done += size_t(n);
-  }
-  const bool synced = ::fsync(fd) == 0;
-  ::close(fd);
-  if (!synced) throw IoError(path + ": cannot fsync");
-}
 
 std::string randomHex(int digits) {
   static std::mutex m;
@@ -226,6 +209,11 @@ struct SessionManager::Impl {
 
   void loadSessions() {
     std::error_code ec;
+    // A kill inside an append leaves a torn last line: cut off (with a message) before the next
+    // record is appended to it. A kill between the log's append and the .logged mark leaves a
+    // session logged but unmarked: the log's own "session" fields say so (never logged twice).
+    recoverAppendedLog(logPath);
+    const std::set<std::string> inLog = loggedSessions();
     for (const auto& e : fs::directory_iterator(sessionsDir, ec)) {
       const std::string name = e.path().filename().string();
       if (name.size() != 21 || name.compare(16, 5, ".json") != 0 || !validId(name.substr(0, 16))) continue;
@@ -240,8 +228,13 @@ struct SessionManager::Impl {
         const int ep = episodeIndex(s->episode);
         if (ep < 0) continue;  // the server runs on other tasks now
         s->episodeIndex = ep;
+        recoverAppendedLog(journalPath(s->id));
         s->answers = readJournal(journalPath(s->id));
         s->logged = fs::exists(donePath(s->id), ec);
+        if (!s->logged && inLog.count(s->id)) {
+          writeFileAtomic(donePath(s->id), "logged\n");
+          s->logged = true;
+        }
         sessions[s->id] = std::move(s);
       } catch (const std::exception&) {
         continue;  // a half-written session file (never renamed into place) or a foreign one
@@ -249,7 +242,19 @@ struct SessionManager::Impl {
     }
   }
 
-  // The journal's answers; a torn last line (a crash inside a write) is left out.
+  // The sessions whose records the interaction log holds.
+  std::set<std::string> loggedSessions() const {
+    std::set<std::string> out;
+    std::ifstream in(logPath);
+    std::string line;
+    while (std::getline(in, line)) {
+      const json j = json::parse(line, nullptr, false);
+      if (j.is_object() && j.contains("session") && j["session"].is_string()) out.insert(j["session"].get<std::string>());
+    }
+    return out;
+  }
+
+  // The journal's answers (its torn last line already cut off by recoverAppendedLog).
   static std::vector<Answer> readJournal(const std::string& path) {
     std::vector<Answer> out;
     std::ifstream in(path);
@@ -466,7 +471,7 @@ struct SessionManager::Impl {
     if (!logged) {
       {
         std::lock_guard<std::mutex> lock(logMutex);
-        appendLine(logPath, tasks::interactionToJson(rec));
+        appendLineTo(logPath, tasks::interactionToJson(rec));
       }
       writeFileAtomic(donePath(s.id), "logged\n");
     }
@@ -684,7 +689,7 @@ Reply SessionManager::answer(const std::string& id, const std::string& body) {
   a.viewpoint = impl_->world.world.graphs->at(impl_->tasks.episodes[size_t(s.episodeIndex)].scan).viewpoint(s.asked.vp).id;
   // On disk before the agent acts on it.
   try {
-    appendLine(impl_->journalPath(s.id), a.toJson().dump());
+    appendLineTo(impl_->journalPath(s.id), a.toJson().dump());
   } catch (const std::exception& e) {
     return errorReply(500, "session", e.what());
   }

@@ -65,6 +65,8 @@ void buildHouse(const DatasetOptions& o, int index) {
   ho.seed = houseSeed(o.seed, index);
   ho.scan = scan;
   std::shared_ptr<const scene::Scene> house = scene::generateHouse(ho);
+  removeStaleTemporaries(joinPath(o.out, "scans/" + scan));  // a killed run's
+  removeStaleTemporaries(joinPath(o.out, "scans/" + scan + "/textures"));
   scene::writeScanFolder(*house, joinPath(o.out, "scans"));
   const scene::Robot robot = scene::defaultRobot();
   navgraph::GraphBuildOptions go;
@@ -116,6 +118,7 @@ DatasetSummary generateDataset(const DatasetOptions& o) {
   if (o.pathsPerHouse < 2) throw InvalidArgument("dataset: need at least two paths per house");
   if (!(o.valSeenShare > 0 && o.valSeenShare < 1)) throw InvalidArgument("dataset: valSeenShare must be in (0, 1)");
   Stopwatch clock;
+  for (const char* sub : {"connectivity", "work", "tasks", "scans"}) removeStaleTemporaries(joinPath(o.out, sub));
   const int total = o.trainHouses + o.unseenHouses + o.extraTrainHouses;
   std::vector<int> todo;
   for (int i = 0; i < total; ++i) {

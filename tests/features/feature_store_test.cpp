@@ -1,12 +1,15 @@
 #include "justask/features/feature_store.h"
 
 #include <cmath>
+#include <csignal>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include <sys/resource.h>
 
 #include <gtest/gtest.h>
 
@@ -353,6 +356,42 @@ TEST(FeatureStore, Hdf5FileLooksRightToH5py) {
   const std::string cmd = "/usr/bin/python3 '" + py + "' '" + dir + "/f32.h5' '" + dir +
                           "/f16.h5' '" + keys + "' " + std::to_string(x);
   EXPECT_EQ(std::system(cmd.c_str()), 0);
+}
+
+// A full disk (a file-size limit, SIGXFSZ ignored: writes fail with EFBIG) at many points of a
+// TSV or HDF5 write, the datasets, attributes, flush and close of HDF5 included: always an
+// IoError naming the store, never a file under its name nor a temporary left behind; with
+// space back, the same bytes as a store written without a limit.
+TEST(FeatureStore, AFullDiskFailsNamingTheStoreAndLeavesNoFile) {
+  const std::string dir = freshDir("fs_full_disk");
+  FeatureStore s;
+  for (int k = 0; k < 12; ++k) s.put(makeVp("scan", "vp" + std::to_string(k), 64, float(k)));
+  for (const char* ext : {".tsv", ".h5"}) {
+    const std::string ref = dir + "/ref" + ext;
+    saveFeatureStore(s, ref);
+    const auto full = std::filesystem::file_size(ref);
+    for (int eighth = 1; eighth < 8; ++eighth) {
+      const std::string out = dir + "/cut" + std::to_string(eighth) + ext;
+      std::string what;
+      {
+        rlimit before{};
+        getrlimit(RLIMIT_FSIZE, &before);
+        auto* handler = std::signal(SIGXFSZ, SIG_IGN);
+        rlimit r = before;
+        r.rlim_cur = rlim_t(full * uintmax_t(eighth) / 8);
+        ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &r), 0);
+        what = messageOf<IoError>([&] { saveFeatureStore(s, out); });
+        setrlimit(RLIMIT_FSIZE, &before);
+        std::signal(SIGXFSZ, handler);
+      }
+      EXPECT_EQ(what.rfind(out + ": ", 0), 0u) << ext << " at " << eighth << "/8: " << what;
+      EXPECT_FALSE(std::filesystem::exists(out)) << out << " was left under its name";
+      saveFeatureStore(s, out);
+      EXPECT_TRUE(readFile(out) == readFile(ref)) << out;
+    }
+  }
+  for (const auto& entry : std::filesystem::directory_iterator(dir))
+    EXPECT_EQ(entry.path().string().find(".tmp."), std::string::npos) << entry.path();
 }
 
 TEST(FeatureStore, UnknownExtensionAndMissingFiles) {

@@ -74,12 +74,12 @@ TEST(RenderDataset, RendersWhatIsMissingAndRemovesStaleTemporaries) {
 
   // A missing file and a temporary as a kill -9 leaves: vpb again, the temporary gone.
   fs::remove(dir + "/out/room/vpb_7.png");
-  std::ofstream(dir + "/out/room/vpb_8.png.tmp.999.0") << "partial";
+  std::ofstream(dir + "/out/room/vpb_8.png.tmp.99999999.0") << "partial";
   r = renderDataset(dir + "/data", {"room"}, dir + "/out", job, false);
   EXPECT_EQ(r.rendered, 1u);
   EXPECT_EQ(r.skipped, 1u);
   EXPECT_TRUE(fs::exists(dir + "/out/room/vpb_7.png"));
-  EXPECT_FALSE(fs::exists(dir + "/out/room/vpb_8.png.tmp.999.0"));
+  EXPECT_FALSE(fs::exists(dir + "/out/room/vpb_8.png.tmp.99999999.0"));
   r = renderDataset(dir + "/data", {}, dir + "/out", job, false);
   EXPECT_EQ(r.rendered, 0u);
   EXPECT_EQ(r.skipped, 2u);

@@ -802,12 +802,12 @@ TEST_F(RenderCliTest, RenderDatasetIsResumableAndAtomic) {
   EXPECT_TRUE(fs::exists(scanDir + "vpb_35_depth.png"));
   // A missing file and a stale temporary (as a kill -9 leaves) -> vpb again, temp removed.
   fs::remove(scanDir + "vpb_7.png");
-  std::ofstream(scanDir + "vpb_8.png.tmp.999.0") << "partial";
+  std::ofstream(scanDir + "vpb_8.png.tmp.99999999.0") << "partial";
   r = run(args);
   ASSERT_EQ(r.code, 0) << r.describe();
   EXPECT_NE(r.out.find("1 rendered, 1 already done"), std::string::npos) << r.describe();
   EXPECT_TRUE(fs::exists(scanDir + "vpb_7.png"));
-  EXPECT_FALSE(fs::exists(scanDir + "vpb_8.png.tmp.999.0"));
+  EXPECT_FALSE(fs::exists(scanDir + "vpb_8.png.tmp.99999999.0"));
   r = run(args);
   EXPECT_NE(r.out.find("0 rendered, 2 already done"), std::string::npos) << r.describe();
 

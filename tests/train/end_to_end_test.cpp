@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -15,9 +17,11 @@
 #include "justask/agent/onnx_export.h"
 #include "justask/agent/pixel_input.h"
 #include "justask/core/error.h"
+#include "justask/core/file_util.h"
 #include "justask/features/precompute.h"
 #include "justask/features/view_images.h"
 #include "justask/tasks/dataset.h"
+#include "justask/train/cnn_train.h"
 #include "justask/train/trainer.h"
 #include "test_util.h"
 
@@ -204,6 +208,55 @@ TEST(EndToEnd, FineTunedCnnLearnsWithTheAgentAndResumes) {
   EXPECT_NE(justask::testing::messageOf<InvalidArgument>([&] { trainAgent(c, blind, freshDir("end_to_end_bad"), false, "", false); })
                 .find("fine_tune_cnn"),
             std::string::npos);
+}
+
+// `cnn train --resume`: stopped after an epoch (its checkpoint written, as a kill after it
+// leaves) and resumed, the exported CNN is the same bytes as an uninterrupted run's, and the
+// sidecar the same but for its wall times; other settings or no checkpoint are refused.
+TEST(EndToEnd, CnnTrainingResumedFromItsEpochCheckpointGivesTheSameBytes) {
+  const PixelFixture& f = fixture();
+  CnnTrainOptions o;
+  o.dataset = f.dataset;
+  o.viewsPerViewpoint = 2;
+  o.epochs = 3;
+  o.batch = 4;
+  o.size = kSize;
+  o.threads = 1;
+  o.maxViewpointsPerScan = 3;
+  o.progress = false;
+  const std::string dir = freshDir("end_to_end_cnn_resume");
+  o.out = dir + "/full.onnx";
+  const CnnTrainResult full = trainDefaultCnn(o);
+  ASSERT_FALSE(full.onnx.empty());
+  o.out = dir + "/part.onnx";
+  CnnTrainOptions first = o;
+  first.stopAfterEpochs = 1;
+  EXPECT_TRUE(trainDefaultCnn(first).onnx.empty());
+  EXPECT_FALSE(std::filesystem::exists(o.out));
+  ASSERT_TRUE(std::filesystem::exists(cnnCheckpointPath(o.out)));
+  EXPECT_EQ(cnnCheckpointPath(o.out), dir + "/part.checkpoint.pt");
+
+  CnnTrainOptions other = o;
+  other.resume = true;
+  other.lr = 1e-3;
+  EXPECT_NE(justask::testing::messageOf<InvalidArgument>([&] { trainDefaultCnn(other); }).find("other settings"),
+            std::string::npos);
+  other = o;
+  other.resume = true;
+  other.out = dir + "/none.onnx";
+  EXPECT_NE(justask::testing::messageOf<IoError>([&] { trainDefaultCnn(other); }).find("no checkpoint at " + dir + "/none.checkpoint.pt"),
+            std::string::npos);
+
+  o.resume = true;
+  ASSERT_FALSE(trainDefaultCnn(o).onnx.empty());
+  EXPECT_TRUE(readFile(dir + "/full.onnx") == readFile(dir + "/part.onnx")) << "the resumed CNN differs";
+  auto sidecar = [](const std::string& path) {
+    nlohmann::json j = nlohmann::json::parse(readFile(path));
+    for (const char* k : {"render_seconds", "train_seconds"}) j["training"].erase(k);
+    j["model"] = "";
+    return j;
+  };
+  EXPECT_EQ(sidecar(dir + "/full.json"), sidecar(dir + "/part.json"));
 }
 
 }  // namespace

@@ -25,6 +25,7 @@
 #include "justask/renderer/renderer.h"
 #include "justask/scene/mesh_io.h"
 #include "justask/scene/mpcat40.h"
+#include "run_state.h"
 
 namespace justask::train {
 
@@ -186,6 +187,11 @@ Scores evaluate(agent::DefaultCnn& net, const Views& v, size_t limit = 0) {
 
 }  // namespace
 
+std::string cnnCheckpointPath(const std::string& out) {
+  const bool onnx = out.size() > 5 && out.compare(out.size() - 5, 5, ".onnx") == 0;
+  return (onnx ? out.substr(0, out.size() - 5) : out) + ".checkpoint.pt";
+}
+
 CnnTrainResult trainDefaultCnn(const CnnTrainOptions& o) {
   Stopwatch total;
   if (o.out.size() < 6 || o.out.substr(o.out.size() - 5) != ".onnx")
@@ -198,6 +204,7 @@ CnnTrainResult trainDefaultCnn(const CnnTrainOptions& o) {
     throw InvalidArgument("cnn train: --crop must be in [0, size], got " + std::to_string(o.trainCrop));
   agent::setComputeThreads(o.threads);
   torch::manual_seed(o.seed);
+  removeStaleTemporaries(fs::path(o.out).parent_path().string());  // a killed run's
 
   const std::vector<std::string> trainScans = features::datasetSplitScans(o.dataset, "train");
   std::vector<std::string> testScans = features::datasetSplitScans(o.dataset, "val_unseen");
@@ -233,13 +240,34 @@ CnnTrainResult trainDefaultCnn(const CnnTrainOptions& o) {
   const size_t stepsPerEpoch = train.count() / size_t(o.batch);
   const size_t steps = stepsPerEpoch * size_t(o.epochs);
   std::mt19937_64 rng(o.seed * 7 + 1);
+  // The per-epoch checkpoint: weights, Adam's state, the RNGs and what the run has done, so a
+  // resumed run goes on where the last finished epoch left it (the same bytes in the end).
+  const std::string ckpt = cnnCheckpointPath(o.out);
+  const nlohmann::json settings = {{"dataset", o.dataset}, {"views", o.viewsPerViewpoint}, {"epochs", o.epochs},
+                                   {"batch", o.batch},     {"lr", o.lr},                  {"weight_decay", o.weightDecay},
+                                   {"seed", o.seed},       {"visible", o.visibleFraction}, {"size", o.size},
+                                   {"crop", o.trainCrop},  {"vfov", o.vfovDeg},
+                                   {"max_viewpoints", o.maxViewpointsPerScan}};
+  int firstEpoch = 0;
+  double lossSum = 0, secondsBefore = 0;
+  if (o.resume) {
+    const nlohmann::json st = readCheckpointState(ckpt);
+    if (st.value("settings", nlohmann::json()) != settings)
+      throw InvalidArgument("cnn train --resume: " + ckpt + " was written with other settings (" +
+                            st.value("settings", nlohmann::json()).dump() + "); remove it to start over");
+    restoreCheckpoint(ckpt, "net", *net, opt);
+    firstEpoch = st.at("epoch").get<int>();
+    lossSum = st.at("loss_sum").get<double>();
+    secondsBefore = st.at("train_seconds").get<double>();
+    setRngState(rng, st.at("rng").get<std::string>());
+  }
   clock.reset();
   ProgressBar bar("train default CNN: " + std::to_string(o.epochs) + " epochs x " + std::to_string(stepsPerEpoch) +
                       " steps",
                   steps, o.progress);
-  size_t step = 0;
-  double lossSum = 0;
-  for (int e = 0; e < o.epochs; ++e) {
+  size_t step = size_t(firstEpoch) * stepsPerEpoch;
+  bar.resumeAt(step);
+  for (int e = firstEpoch; e < o.epochs; ++e) {
     net->train();
     std::vector<int64_t> order(train.count());
     for (size_t i = 0; i < order.size(); ++i) order[i] = int64_t(i);
@@ -281,9 +309,16 @@ CnnTrainResult trainDefaultCnn(const CnnTrainOptions& o) {
       lossSum += loss.item<double>();
       bar.update(step + 1);
     }
+    writeCheckpoint(ckpt, "net", *net, opt,
+                    {{"settings", settings}, {"epoch", e + 1}, {"loss_sum", lossSum}, {"rng", rngState(rng)},
+                     {"train_seconds", secondsBefore + clock.seconds()}});
+    if (o.stopAfterEpochs > 0 && e + 1 == o.stopAfterEpochs && e + 1 < o.epochs) {
+      bar.finish();
+      return r;  // as if killed here: the checkpoint stays, nothing is exported
+    }
   }
   bar.finish();
-  r.trainSeconds = clock.seconds();
+  r.trainSeconds = secondsBefore + clock.seconds();
 
   const Scores unseen = evaluate(net, test);
   r.roomAccuracy = unseen.roomAccuracy;

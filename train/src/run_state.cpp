@@ -11,6 +11,7 @@
 #include <ATen/CPUGeneratorImpl.h>
 
 #include "justask/agent/model_io.h"
+#include "justask/core/append_log.h"
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
 #include "justask/core/json_util.h"
@@ -52,6 +53,7 @@ void setRngState(std::mt19937_64& r, const std::string& state) {
 
 void truncateLog(const std::string& path, int iteration, bool csv) {
   if (!fs::exists(path)) return;
+  recoverAppendedLog(path);  // a torn last line from a kill, dropped with a message
   std::ifstream in(path);
   std::string line, kept;
   bool header = csv;
@@ -69,7 +71,7 @@ void truncateLog(const std::string& path, int iteration, bool csv) {
       try {
         it = json::parse(line).value("iteration", 0);
       } catch (const json::exception&) {
-        break;  // a torn last line from a kill
+        throw FormatError(path, "line after iteration " + std::to_string(iteration), "not a JSON record");
       }
     }
     if (it > iteration) break;

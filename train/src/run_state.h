@@ -24,8 +24,8 @@ std::string rngState(const std::mt19937_64& r);
 void setRngState(std::mt19937_64& r, const std::string& state);
 
 /// Keeps the log lines whose iteration is <= `iteration` (a resumed run re-creates the rest);
-/// `csv`: a header line first and the iteration in the first column, else JSON lines (a torn
-/// last line from a kill is dropped).
+/// `csv`: a header line first and the iteration in the first column, else JSON lines. A torn
+/// last line from a kill is dropped first (recoverAppendedLog, with a message).
 void truncateLog(const std::string& path, int iteration, bool csv);
 
 /// A training checkpoint: the weights of one module under `key`, the optimizer, torch's CPU

@@ -1,5 +1,6 @@
 #include "justask/train/speaker_trainer.h"
 
+#include <sstream>
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +10,7 @@
 #include "justask/agent/angle_features.h"
 #include "justask/agent/compute_threads.h"
 #include "justask/agent/model_io.h"
+#include "justask/core/append_log.h"
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
 #include "justask/core/json_util.h"
@@ -127,6 +129,7 @@ SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& oIn, const AgentWorl
   if (oIn.iterations < 1 || oIn.batchSize < 1) throw InvalidArgument("speaker training: iterations and batch must be >= 1");
   namespace fs = std::filesystem;
   fs::create_directories(outDir);
+  removeStaleTemporaries(outDir);  // a killed run's
   const std::string ckptPath = joinPath(outDir, "checkpoint.pt");
   const std::string csvPath = joinPath(outDir, "log.csv");
   SpeakerTrainOptions o = oIn;
@@ -175,8 +178,7 @@ SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& oIn, const AgentWorl
                      {"grad_clip", o.gradClip}, {"eval_every", o.evalEvery}, {"seed", o.seed}, {"iteration", iteration},
                      {"best_bleu", s.bestBleu}, {"best_iteration", s.bestIteration}, {"seconds", seconds}});
   };
-  std::ofstream csv(csvPath, std::ios::app);
-  if (!csv) throw IoError("cannot append to " + csvPath);
+  AppendLog csv(csvPath);
   Stopwatch clock;
   ProgressBar bar("train speaker", size_t(o.iterations), progress);
   bar.resumeAt(size_t(startIter));
@@ -222,8 +224,9 @@ SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& oIn, const AgentWorl
         agent::saveSpeaker(joinPath(outDir, "best.pt"), speaker, m);
       }
     }
-    csv << it << "," << loss.item<double>() << "," << elapsedBefore + clock.seconds() << "," << bleuCell << "\n";
-    csv.flush();
+    std::ostringstream row;
+    row << it << "," << loss.item<double>() << "," << elapsedBefore + clock.seconds() << "," << bleuCell;
+    csv.appendLine(row.str());
     if (evalNow) saveCheckpoint(it, elapsedBefore + clock.seconds());
     bar.update(size_t(it));
   }

@@ -19,6 +19,7 @@
 #include "justask/agent/compute_threads.h"
 #include "justask/agent/encoder_backward.h"
 #include "justask/agent/model_io.h"
+#include "justask/core/append_log.h"
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
 #include "justask/core/json_util.h"
@@ -202,6 +203,7 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
                         const std::string& init, bool progress) {
   if (data.train.empty()) throw InvalidArgument("training: no training episodes");
   fs::create_directories(outDir);
+  removeStaleTemporaries(outDir);  // a killed run's
   const std::string ckptPath = joinPath(outDir, "checkpoint.pt");
   const std::string logPath = joinPath(outDir, "log.jsonl");
   const std::string csvPath = joinPath(outDir, "log.csv");
@@ -281,9 +283,7 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
     writeFileAtomic(csvPath, header + "\n");
   }
 
-  std::ofstream log(logPath, std::ios::app);
-  std::ofstream csv(csvPath, std::ios::app);
-  if (!log || !csv) throw IoError("cannot append to " + logPath + " / " + csvPath);
+  AppendLog log(logPath), csv(csvPath);
 
   auto saveCheckpoint = [&](int iteration, double seconds) {
     writeCheckpoint(ckptPath, "model", saved, optim,
@@ -339,11 +339,12 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
         saveCnn("best_cnn", "fine-tuned with the agent of best.pt (iteration " + std::to_string(done) + ")");
       }
     }
-    log << line.dump() << "\n" << std::flush;
-    csv << done << "," << t.mlLoss << "," << s.policyLoss << "," << s.criticLoss << "," << s.entropy << ","
+    log.appendLine(line.dump());
+    std::ostringstream row;
+    row << done << "," << t.mlLoss << "," << s.policyLoss << "," << s.criticLoss << "," << s.entropy << ","
         << s.meanReward << "," << double(s.questions) / double(batch.size()) << "," << elapsedBefore + clock.seconds()
-        << "," << valCsv << "\n"
-        << std::flush;
+        << "," << valCsv;
+    csv.appendLine(row.str());
     if (evalNow) saveCheckpoint(done, elapsedBefore + clock.seconds());
     bar.update(size_t(done));
   }

@@ -45,6 +45,11 @@ class AtomicFile {
   bool committed_ = false;
 };
 
+/// Removes the temporary files of AtomicFile writers that died in `dir` (a kill leaves
+/// `<name>.tmp.<pid>.<n>` behind): those whose process is gone. Not recursive; a missing folder
+/// is fine. Resumable jobs call it on their output folders at start.
+void removeStaleTemporaries(const std::string& dir);
+
 /// `dir/name` with one separator.
 std::string joinPath(const std::string& dir, const std::string& name);
 

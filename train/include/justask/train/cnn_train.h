@@ -30,11 +30,16 @@ struct CnnTrainOptions {
   double vfovDeg = 60;          ///< vertical FOV of the rendered views, degrees
   std::size_t maxViewpointsPerScan = 0;  ///< 0 = all (tests use a few)
   std::string command;          ///< recorded in the sidecar
+  /// Go on from the per-epoch checkpoint (cnnCheckpointPath(out), written atomically after every
+  /// epoch) instead of starting: the finished model is the same bytes as an uninterrupted run's.
+  /// The views are rendered again (deterministic). Refused when the checkpoint's settings differ.
+  bool resume = false;
+  int stopAfterEpochs = 0;      ///< tests: stop (as if killed) after this many epochs, 0 = never
   bool progress = true;
 };
 
 struct CnnTrainResult {
-  std::string onnx, json;       ///< files written
+  std::string onnx, json;       ///< files written (empty when stopped by stopAfterEpochs)
   int dim = 0;
   int64_t multiplyAdds = 0;
   std::size_t parameters = 0;
@@ -47,6 +52,9 @@ struct CnnTrainResult {
   double trainRoomAccuracy = 0;     ///< training images, after training
   double renderSeconds = 0, trainSeconds = 0, seconds = 0;
 };
+
+/// `<out without .onnx>.checkpoint.pt`: the per-epoch training checkpoint (kept after the run).
+std::string cnnCheckpointPath(const std::string& out);
 
 /// Renders, trains, evaluates, exports. Throws IoError / FormatError (dataset files),
 /// InvalidArgument (bad options).
