@@ -262,7 +262,8 @@ class Counts:
 
 
 def killed_runs(job, work, reference, kills, rng, full_seconds):
-    """Kills at `kills` moments uniform over (0, full_seconds); returns Counts."""
+    """Kills at `kills` moments uniform over (0, full_seconds); returns Counts. A run that ends
+    before its kill is compared, and the next kill goes to a fresh run."""
     c = Counts()
     attempt = 0
     out = None
@@ -271,24 +272,21 @@ def killed_runs(job, work, reference, kills, rng, full_seconds):
             attempt += 1
             out = run_dir(work, job, attempt)
             shutil.rmtree(out, ignore_errors=True)
-        if c.kills >= kills:
-            # The kills are used up: let the job finish.
-            rc = job.drive(out, None) if hasattr(job, "drive") else run_to_end(job, out)
-            c.resumes += 1
         else:
-            at = rng.uniform(0, full_seconds)
-            if hasattr(job, "drive"):
-                rc = job.drive(out, at)
-            else:
-                p = job.start(out)
-                rc = wait(p, at)
-                if rc is None:
-                    kill(p)
+            c.resumes += 1  # this start goes on from a killed run's files
+        at = rng.uniform(0, full_seconds) if c.kills < kills else None  # None: to the end
+        if hasattr(job, "drive"):
+            rc = job.drive(out, at)
+        else:
+            p = job.start(out)
+            rc = wait(p, at if at is not None else 600)
             if rc is None:
-                c.kills += 1
-                c.resumes += 1
-                continue
-            c.resumes += 1
+                kill(p)
+                if at is None:
+                    raise RuntimeError(f"{job.name}: no end after 600 s in {out}")
+        if rc is None:
+            c.kills += 1
+            continue
         if rc != 0:
             raise RuntimeError(f"{job.name}: exit status {rc} in {out} (see {out}.stderr)")
         c.finished += 1
@@ -627,7 +625,7 @@ def main():
             ok = c.finished == c.equal and c.torn == 0 and c.dupes == 0
             extra = f", torn {c.torn}, duplicated {c.dupes}" if not job.deterministic else ""
             log(f"{job.name}: uninterrupted {full:.1f} s; {c.kills} kills, {c.resumes} resumes, "
-                f"{c.equal}/{c.finished} finished outputs equal{extra} ({time.time() - t:.1f} s) "
+                f"{c.equal}/{c.finished} finished runs equal to it{extra} ({time.time() - t:.1f} s) "
                 f"{'ok' if ok else 'FAILED'}")
             if not ok:
                 failed.append(job.name)
