@@ -390,6 +390,33 @@ TEST_F(ServeTest, ASessionResumesAfterARestart) {
   EXPECT_EQ(tasks::readInteractionLog(state_ + "/interactions.jsonl").size(), 1u);
 }
 
+// What a kill leaves: a torn last line in the journal and in the interaction log (cut off at
+// start, so the next record is not glued to it), and a record appended without its .logged
+// mark (the log's session field says it is logged: never twice).
+TEST_F(ServeTest, TornLinesAndAMissingLoggedMarkAfterAKill) {
+  json s = startSession("mc");
+  const std::string id = s["id"];
+  s = answer(s, 1);
+  ASSERT_EQ(s["status"], "asking");
+  const std::string journal = state_ + "/sessions/" + id + ".answers.jsonl";
+  std::ofstream(journal, std::ios::app) << "{\"question\": 1, \"la";
+  restart();
+  json after = api_->get("/api/sessions/" + id);
+  ASSERT_EQ(after["status"], "asking") << after.dump();
+  EXPECT_EQ(after["question"]["number"], 1);
+  after = answer(after, 1);
+  EXPECT_EQ(api_->get("/api/sessions")["sessions"][0]["answers"], 2) << "the answer after the torn line was lost";
+  while (after["status"] == "asking") after = answer(after, 0);
+  ASSERT_EQ(after["status"], "finished");
+  // Killed after the log's append, before the mark; and a torn line from another writer.
+  std::filesystem::remove(state_ + "/sessions/" + id + ".logged");
+  std::ofstream(state_ + "/interactions.jsonl", std::ios::app) << "{\"instr_id\": \"torn";
+  restart();
+  EXPECT_EQ(api_->get("/api/sessions/" + id)["status"], "finished");
+  EXPECT_EQ(tasks::readInteractionLog(state_ + "/interactions.jsonl").size(), 1u);
+  EXPECT_TRUE(std::filesystem::exists(state_ + "/sessions/" + id + ".logged"));
+}
+
 TEST_F(ServeTest, SeveralSessionsAtOnce) {
   std::vector<json> sessions;
   for (size_t k = 0; k < 3; ++k) sessions.push_back(startSession(k == 2 ? "person" : "mc", k));
