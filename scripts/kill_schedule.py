@@ -30,6 +30,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import urllib.error
 import urllib.request
@@ -155,20 +156,16 @@ class Job:
         errf.close()
         return p
 
-    def finished(self, out, rc):
-        return rc == 0
-
 
 class BinaryJob(Job):
-    def __init__(self, env, args, out_flag="--out", resume_flag=None, compared=None):
+    """`justask ARGS --out OUT` (and `--resume` where the job needs it to go on)."""
+    def __init__(self, env, args, resume_flag=None):
         super().__init__(env)
         self.args = args
-        self.out_flag = out_flag
         self.resume_flag = resume_flag
-        self.compared_path = compared
 
     def command(self, out, resume):
-        cmd = [self.env.justask] + self.args + [self.out_flag, self.target(out)]
+        cmd = [self.env.justask] + self.args + ["--out", self.target(out)]
         if resume and self.resume_flag:
             cmd.append(self.resume_flag)
         return cmd
@@ -176,14 +173,11 @@ class BinaryJob(Job):
     def target(self, out):
         return out
 
-    def compared(self, out):
-        return self.compared_path(out) if self.compared_path else out
-
 
 class FileOutJob(BinaryJob):
     """A job whose --out is a file inside the output folder."""
-    def __init__(self, env, args, filename, **kw):
-        super().__init__(env, args, **kw)
+    def __init__(self, env, args, filename):
+        super().__init__(env, args)
         self.filename = filename
 
     def target(self, out):
@@ -193,8 +187,8 @@ class FileOutJob(BinaryJob):
 
 class CheckpointJob(BinaryJob):
     """Training: `--resume` once a checkpoint is there (a kill before the first one restarts)."""
-    def __init__(self, env, args, checkpoint, **kw):
-        super().__init__(env, args, resume_flag="--resume", **kw)
+    def __init__(self, env, args, checkpoint):
+        super().__init__(env, args, resume_flag="--resume")
         self.checkpoint = checkpoint
 
     def resumable(self, out):
@@ -380,7 +374,6 @@ def serve_drive(job, out, kill_at):
     offset = os.path.getsize(errpath) if os.path.exists(errpath) else 0
     t0 = time.time()
     p = job.start(out)
-    import threading
     killed = threading.Event()
     if kill_at is not None:
         def killer():
