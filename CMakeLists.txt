@@ -15,6 +15,20 @@ if(JUSTASK_WERROR)
   add_compile_options(-Werror)
 endif()
 
+# Sanitizers (docs/RELIABILITY.md, "Sanitizers"): -DJUSTASK_SANITIZE=address,undefined or
+# =thread instruments every target of the project (libraries, tests, the program, the Python
+# modules), at -O1 -g; undefined behaviour stops the process. Unset, nothing changes.
+set(JUSTASK_SANITIZE "" CACHE STRING "Sanitizers to build with (-fsanitize=<list>), e.g. address,undefined or thread")
+if(JUSTASK_SANITIZE)
+  set(sanitize_flags -fsanitize=${JUSTASK_SANITIZE} -fno-omit-frame-pointer)
+  if(JUSTASK_SANITIZE MATCHES "(^|,)undefined(,|$)")
+    list(APPEND sanitize_flags -fno-sanitize-recover=undefined)
+  endif()
+  add_compile_options(${sanitize_flags} -O1 -g)
+  add_link_options(${sanitize_flags})
+  message(STATUS "justask: sanitizers ${JUSTASK_SANITIZE}")
+endif()
+
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)

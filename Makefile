@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 SHARED_DATA ?= ../shared/data
 WERROR ?= $(if $(CI),ON,OFF)
 
-.PHONY: all deps configure build app demo test bench format clean
+.PHONY: all deps configure build app demo test test-asan test-tsan bench format clean
 
 all: build
 
@@ -32,6 +32,14 @@ test: build
 	cd $(BUILD) && { ctest --output-on-failure -j $(JOBS); status=$$?; \
 	  bash $(CURDIR)/scripts/skip-summary.sh Testing/Temporary/LastTest.log; exit $$status; }
 
+# The suite under sanitizers (docs/RELIABILITY.md, "Sanitizers"; scripts/sanitize.sh): the whole
+# of it under ASan + UBSan in build-asan, the multi-threaded tests under TSan in build-tsan.
+test-asan: deps
+	@JOBS=$(JOBS) bash scripts/sanitize.sh asan
+
+test-tsan: deps
+	@JOBS=$(JOBS) bash scripts/sanitize.sh tsan
+
 bench: app
 	@if [ -d $(SHARED_DATA)/matterport/connectivity ]; then \
 	  ./$(BUILD)/app/justask bench sim --graphs $(SHARED_DATA)/matterport/connectivity --json $(BUILD)/bench-sim.json; \
@@ -50,4 +58,4 @@ format:
 	@clang-format -i $$(git ls-files '*.h' '*.cpp')
 
 clean:
-	rm -rf $(BUILD) $(BUILD).configure.log
+	rm -rf $(BUILD) $(BUILD).configure.log build-asan build-asan.configure.log build-tsan build-tsan.configure.log

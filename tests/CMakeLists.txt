@@ -24,7 +24,7 @@ function(justask_module_tests module library)
   if(TARGET justask)
     add_dependencies(${target} justask)
   endif()
-  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${module})
 endfunction()
 
 justask_module_tests(core justask_core ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.cpp)
@@ -42,6 +42,17 @@ endif()
 
 # The Python modules' tests (python/tests, pytest with JUSTASK_PYTHON's interpreter): the batch
 # MatterSim API, the v0.1 API (its own PYTHONPATH) and the justask package.
+# Under AddressSanitizer (JUSTASK_SANITIZE=address...) the uninstrumented interpreter loads the
+# instrumented modules: the ASan runtime must come first (LD_PRELOAD), and PYTHONMALLOC=malloc
+# puts Python's objects in the heap that leak detection scans (pymalloc's arenas are mmap'ed:
+# what only they point to would be reported as leaked). Only the interpreter gets LD_PRELOAD
+# (ctest's environment of these tests), not the other tests' children (chromium, the shell).
+set(python_sanitizer_env "")
+if(JUSTASK_SANITIZE MATCHES "(^|,)address(,|$)")
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+    OUTPUT_VARIABLE asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(python_sanitizer_env "LD_PRELOAD=${asan_runtime}" "PYTHONMALLOC=malloc")
+endif()
 if(TARGET mattersim_batch)
   foreach(suite mattersim mattersim_v01 justask)
     set(path ${JUSTASK_PYTHON_DIR})
@@ -51,7 +62,8 @@ if(TARGET mattersim_batch)
     add_test(NAME python.${suite}
              COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
                      ${PROJECT_SOURCE_DIR}/python/tests/test_${suite}.py)
-    set_tests_properties(python.${suite} PROPERTIES TIMEOUT 600
-      ENVIRONMENT "PYTHONPATH=${path};JUSTASK_BINARY=${JUSTASK_PROGRAM};JUSTASK_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+    set(env "PYTHONPATH=${path}" "JUSTASK_BINARY=${JUSTASK_PROGRAM}" "JUSTASK_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+      ${python_sanitizer_env})
+    set_tests_properties(python.${suite} PROPERTIES TIMEOUT 600 LABELS python ENVIRONMENT "${env}")
   endforeach()
 endif()

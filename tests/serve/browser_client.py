@@ -35,9 +35,12 @@ class Browser:
                 "--no-first-run", "--no-default-browser-check", "--disable-extensions", "--mute-audio",
                 "--user-data-dir=" + self.profile, "--window-size=%d,%d" % (width, height), "about:blank"]
         # The shell puts the pipe ends on fds 3 (commands in) and 4 (replies out), then execs.
+        # Chromium never gets LD_PRELOAD: under AddressSanitizer (scripts/sanitize.sh) the Python
+        # tests preload the ASan runtime, which in the uninstrumented browser would report its leaks.
+        env = {k: v for k, v in os.environ.items() if k != "LD_PRELOAD"}
         self.proc = subprocess.Popen(["/bin/sh", "-c", 'exec "$0" "$@" 3<&%d 4>&%d' % (to_browser_r, from_browser_w)] + args,
                                      pass_fds=(to_browser_r, from_browser_w), stdout=subprocess.DEVNULL,
-                                     stderr=subprocess.DEVNULL)
+                                     stderr=subprocess.DEVNULL, env=env)
         os.close(to_browser_r)
         os.close(from_browser_w)
         self.buf = b""
