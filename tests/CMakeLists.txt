@@ -12,8 +12,16 @@ else()
   set(JUSTASK_PROGRAM "")
 endif()
 
+# Under AddressSanitizer every binary keeps Mesa's DRI driver loaded, so that leak reports name
+# it (sanitizer_keep_dri.cpp).
+set(sanitizer_sources "")
+if(JUSTASK_SANITIZE MATCHES "(^|,)address(,|$)")
+  set(sanitizer_sources ${CMAKE_CURRENT_SOURCE_DIR}/sanitizer_keep_dri.cpp)
+endif()
+
 function(justask_module_tests module library)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
+  list(APPEND sources ${sanitizer_sources})
   set(target justask_${module}_tests)
   add_executable(${target} ${sources} ${ARGN})
   target_link_libraries(${target} PRIVATE ${library} GTest::gtest_main)
