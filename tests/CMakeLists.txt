@@ -57,9 +57,14 @@ endif()
 # (ctest's environment of these tests), not the other tests' children (chromium, the shell).
 set(python_sanitizer_env "")
 if(JUSTASK_SANITIZE MATCHES "(^|,)address(,|$)")
+  # libstdc++ is preloaded too: the interpreter does not link it, and ASan intercepts
+  # __cxa_throw only in a libstdc++ loaded before it starts (else its CHECK fails at the first
+  # C++ exception a module throws).
   execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
     OUTPUT_VARIABLE asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
-  set(python_sanitizer_env "LD_PRELOAD=${asan_runtime}" "PYTHONMALLOC=malloc")
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so
+    OUTPUT_VARIABLE cxx_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(python_sanitizer_env "LD_PRELOAD=${asan_runtime}:${cxx_runtime}" "PYTHONMALLOC=malloc")
 endif()
 if(TARGET mattersim_batch)
   foreach(suite mattersim mattersim_v01 justask)
