@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 SHARED_DATA ?= ../shared/data
 WERROR ?= $(if $(CI),ON,OFF)
 
-.PHONY: all deps configure build app demo test kill-test bench fuzz format clean
+.PHONY: all deps configure build app demo test test-asan test-tsan kill-test bench fuzz format clean
 
 all: build
 
@@ -36,6 +36,14 @@ test: build
 kill-test: app
 	/usr/bin/python3 scripts/kill_schedule.py --justask $(BUILD)/app/justask --kills 20 --full-disk
 
+# The suite under sanitizers (docs/RELIABILITY.md, "Sanitizers"; scripts/sanitize.sh): the whole
+# of it under ASan + UBSan in build-asan, the multi-threaded tests under TSan in build-tsan.
+test-asan: deps
+	@JOBS=$(JOBS) bash scripts/sanitize.sh asan
+
+test-tsan: deps
+	@JOBS=$(JOBS) bash scripts/sanitize.sh tsan
+
 bench: app
 	@if [ -d $(SHARED_DATA)/matterport/connectivity ]; then \
 	  ./$(BUILD)/app/justask bench sim --graphs $(SHARED_DATA)/matterport/connectivity --json $(BUILD)/bench-sim.json; \
@@ -59,4 +67,4 @@ format:
 	@clang-format -i $$(git ls-files '*.h' '*.cpp')
 
 clean:
-	rm -rf $(BUILD) $(BUILD).configure.log
+	rm -rf $(BUILD) $(BUILD).configure.log build-asan build-asan.configure.log build-tsan build-tsan.configure.log

@@ -6,7 +6,7 @@
 # harness and leaves its input in build-fuzz/findings/<harness>/; the script then fails.
 # A table of runs and times per harness goes to build-fuzz/fuzz-summary.md.
 #
-#   scripts/fuzz.sh [--seconds S] [--runs N] [--jobs J] [harness ...]
+#   scripts/fuzz.sh [--seconds S] [--runs N] [--jobs J] [--no-build] [harness ...]
 #   FUZZ_SECONDS=60 (per harness; default); FUZZ_RUNS=1000000 stops a harness at N runs
 #   (FUZZ_SECONDS then caps it only when set too)
 #
@@ -20,11 +20,13 @@ SECONDS_EACH="${FUZZ_SECONDS:-}"
 RUNS="${FUZZ_RUNS:-}"
 JOBS="${JOBS:-$(nproc)}"
 names=()
+NO_BUILD="${NO_BUILD:-}"
 while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) SECONDS_EACH="$2"; shift 2 ;;
     --runs) RUNS="$2"; shift 2 ;;
     --jobs) JOBS="$2"; shift 2 ;;
+    --no-build) NO_BUILD=1; shift ;;
     -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
     -*) echo "fuzz.sh: unknown option $1" >&2; exit 2 ;;
     *) names+=("$1"); shift ;;
@@ -39,7 +41,7 @@ if [ ! -f "$BUILD/CMakeCache.txt" ]; then
   CC=clang-14 CXX=clang++-14 cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DJUSTASK_FUZZ=ON \
     -DJUSTASK_PYTHON=OFF -DBUILD_TESTING=OFF > "$BUILD.configure.log" 2>&1 || { cat "$BUILD.configure.log"; exit 1; }
 fi
-cmake --build "$BUILD" -j "$JOBS" --target justask_fuzz
+[ -n "${NO_BUILD:-}" ] || cmake --build "$BUILD" -j "$JOBS" --target justask_fuzz
 FUZZER="$BUILD/fuzz/justask_fuzz"
 
 if [ ${#names[@]} -eq 0 ]; then
