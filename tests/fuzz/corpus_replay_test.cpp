@@ -44,7 +44,9 @@ void replay(const justask::fuzz::Target& t, const fs::path& dir, bool mustLoad, 
     bool loaded = false;
     EXPECT_NO_THROW(loaded = t.run(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()));
     const bool bad = f.filename().string().rfind("bad_", 0) == 0;
-    if (mustLoad) EXPECT_EQ(loaded, !bad) << (bad ? "a bad_ seed loaded" : "a seed was refused");
+    if (mustLoad) {
+      EXPECT_EQ(loaded, !bad) << (bad ? "a bad_ seed loaded" : "a seed was refused");
+    }
     ++count;
   }
 }
