@@ -83,7 +83,7 @@ for name in "${names[@]}"; do
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   runs=${runs:-0}
   secs=$(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.0f", b - a }')
-  rate=$(awk -v r="$runs" -v s="$secs" 'BEGIN { printf "%.0f", s > 0 ? r / s : 0 }')
+  rate=$(awk -v r="$runs" -v s="$secs" 'BEGIN { printf "%.0f", (s > 0 ? r / s : 0) }')
   result="clean"
   if [ $status -ne 0 ]; then
     result="FINDING (exit $status): $(ls "$findings" | head -1) — see $log"
