@@ -41,18 +41,27 @@ namespace fs = std::filesystem;
 
 std::string text(const uint8_t* data, size_t size) { return std::string(reinterpret_cast<const char*>(data), size); }
 
-/// The input as a file with extension `ext` in a folder of this process (tmpfs when there is
-/// one), for loaders that read by name.
-std::string asFile(const uint8_t* data, size_t size, const std::string& ext) {
-  static const std::string dir = [] {
+/// A folder of this process (tmpfs when there is one), removed when the process exits.
+struct InputFolder {
+  std::string path;
+  InputFolder() {
     const char* shm = "/dev/shm";
     const char* tmp = std::getenv("TMPDIR");
-    fs::path base = fs::is_directory(shm) ? fs::path(shm) : fs::path(tmp && *tmp ? tmp : "/tmp");
-    fs::path d = base / ("justask_fuzz_" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    return d.string();
-  }();
-  const std::string path = dir + "/input" + ext;
+    const fs::path base = fs::is_directory(shm) ? fs::path(shm) : fs::path(tmp && *tmp ? tmp : "/tmp");
+    path = (base / ("justask_fuzz_" + std::to_string(::getpid()))).string();
+    fs::create_directories(path);
+  }
+  ~InputFolder() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+/// The input as a file with extension `ext` in this process's folder, for loaders that read
+/// by name.
+std::string asFile(const uint8_t* data, size_t size, const std::string& ext) {
+  static const InputFolder dir;
+  const std::string path = dir.path + "/input" + ext;
   FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) throw std::runtime_error("cannot write " + path);
   if (size) std::fwrite(data, 1, size, f);
@@ -175,10 +184,7 @@ bool semantic(const uint8_t* data, size_t size) {
 
 bool featureStore(const uint8_t* data, size_t size, const std::string& ext) {
   const std::string path = asFile(data, size, ext);
-  return expectNamedError(path, [&] {
-    const auto store = features::loadFeatureStore(path);
-    (void)store;
-  });
+  return expectNamedError(path, [&] { (void)features::loadFeatureStore(path); });
 }
 bool tsv(const uint8_t* data, size_t size) { return featureStore(data, size, ".tsv"); }
 bool hdf5(const uint8_t* data, size_t size) { return featureStore(data, size, ".h5"); }

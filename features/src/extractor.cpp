@@ -1,7 +1,6 @@
 #include "justask/features/extractor.h"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -12,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "justask/core/error.h"
+#include "justask/core/file_util.h"
 #include "onnx_check.h"
 
 namespace justask::features {
@@ -168,11 +168,7 @@ FeatureExtractor::FeatureExtractor(const ExtractorOptions& options) : impl_(std:
   if (!options.weights.empty()) requireFile(options.weights, "weights");
 
   cv::setNumThreads(options.threads == 0 ? -1 : options.threads);
-  {
-    std::string ext = std::filesystem::path(options.model).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    if (ext == ".onnx") checkOnnxTensors(options.model);
-  }
+  if (lowerExtension(options.model) == ".onnx") checkOnnxTensors(options.model);
   try {
     im.net = cv::dnn::readNet(options.model, options.weights);
   } catch (const cv::Exception& e) {

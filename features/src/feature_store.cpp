@@ -36,12 +36,6 @@ namespace {
 
 constexpr int kViews = kViewsPerViewpoint;
 
-std::string extensionOf(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
-}
 
 
 // ---------------------------------------------------------------------------------------
@@ -705,7 +699,7 @@ void writeHdf5(const FeatureStore& store, const std::string& path, Precision pre
 // By extension
 
 FeatureStore loadFeatureStore(const std::string& path) {
-  const std::string ext = extensionOf(path);
+  const std::string ext = lowerExtension(path);
   if (ext == ".tsv") return readTsv(path);
   if (ext == ".h5" || ext == ".hdf5") return readHdf5(path);
   throw InvalidArgument("feature store " + path +
@@ -713,7 +707,7 @@ FeatureStore loadFeatureStore(const std::string& path) {
 }
 
 void saveFeatureStore(const FeatureStore& store, const std::string& path, Precision precision) {
-  const std::string ext = extensionOf(path);
+  const std::string ext = lowerExtension(path);
   if (ext == ".tsv") return writeTsv(store, path);
   if (ext == ".h5" || ext == ".hdf5") return writeHdf5(store, path, precision);
   throw InvalidArgument("feature store " + path +

@@ -162,11 +162,6 @@ std::string fileDigest(const std::string& path) {
   return o.str();
 }
 
-std::string lowerExtension(const std::string& path) {
-  std::string e = fs::path(path).extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
-  return e;
-}
 
 // ---------------------------------------------------------------------------------------
 // A bounded queue between the renderer thread and the CNN.
@@ -263,11 +258,7 @@ ExtractorOptions modelExtractorOptions(const std::string& model) {
     const nlohmann::json& p = j["preprocess"];
     if (!p.is_object()) throw FormatError(sidecar, "preprocess", "expected an object");
     auto integer = [&](const char* key, int& v) {
-      if (!p.contains(key)) return;
-      if (!isIntegerIn(p[key], 0, 1 << 16)) {
-        throw FormatError(sidecar, std::string("preprocess.") + key, "expected an integer in [0, 65536], got " + p[key].dump());
-      }
-      v = p[key].get<int>();
+      v = intKeyIn(p, key, v, 0, 1 << 16, sidecar, std::string("preprocess.") + key);
     };
     integer("resize", o.pre.resize);
     integer("crop", o.pre.crop);

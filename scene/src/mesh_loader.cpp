@@ -29,11 +29,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string lower(std::string s) {
-  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
 std::string supportedList() {
   std::string s;
   for (const auto& e : supportedMeshExtensions()) s += (s.empty() ? "" : " ") + e;
@@ -445,7 +440,7 @@ std::shared_ptr<const Scene> loadScene(const std::string& path, const LoadOption
   if (!fs::exists(path, ec)) throw IoError(path + ": mesh file not found");
   if (!fs::is_regular_file(path, ec)) throw IoError(path + ": not a regular file");
   const fs::path fsPath(path);
-  const std::string ext = lower(fsPath.extension().string());
+  const std::string ext = lowerExtension(path);
   const auto& supported = supportedMeshExtensions();
   if (std::find(supported.begin(), supported.end(), ext) == supported.end()) {
     throw FormatError(path, "", "unsupported mesh format '" + fsPath.extension().string() +

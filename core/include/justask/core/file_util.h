@@ -53,4 +53,7 @@ void removeStaleTemporaries(const std::string& dir);
 /// `dir/name` with one separator.
 std::string joinPath(const std::string& dir, const std::string& name);
 
+/// The extension of `path` in lower case with its dot (".h5" for "a/B.H5"; "" when none).
+std::string lowerExtension(const std::string& path);
+
 }  // namespace justask
