@@ -1,6 +1,7 @@
 add_library(justask_core STATIC
   src/error.cpp
   src/file_util.cpp
+  src/isolate.cpp
   src/append_log.cpp
   src/bench_table.cpp
   src/progress.cpp

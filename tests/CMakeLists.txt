@@ -50,12 +50,10 @@ if(JUSTASK_TORCH)
   # Crash consistency (docs/RELIABILITY.md): every resumable job killed with SIGKILL at 3 random
   # moments (the seed is printed) and resumed to the uninterrupted run's output, and the main
   # writers under a file-size limit. `make kill-test` runs the documented 20 kills per job.
-  # features-h5 is left out here while a stale temporary it left once is open
-  # (docs/RELIABILITY.md, "Not yet"); make kill-test still runs it.
   add_test(NAME kill_schedule
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/kill_schedule.py
                    --justask $<TARGET_FILE:justask> --kills 3 --full-disk --quick
-                   --jobs dataset,render-dataset,features,cnn-train,agent-train,speaker-train,experiment-asa,serve)
+                   --jobs dataset,render-dataset,features,features-h5,cnn-train,agent-train,speaker-train,experiment-asa,serve)
   set_tests_properties(kill_schedule PROPERTIES TIMEOUT 900)
 endif()
 

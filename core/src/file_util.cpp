@@ -111,6 +111,15 @@ void AtomicFile::commit() {
     throw IoError(path_ + ": cannot rename temporary file into place: " + std::strerror(errno));
   }
   committed_ = true;
+  // The rename is an entry in the folder: sync the folder too, so that the new name (not only
+  // the new bytes) survives a machine crash. Best effort: some file systems refuse a folder's
+  // fsync, and the file itself is in place either way.
+  const std::filesystem::path parent = std::filesystem::path(path_).parent_path();
+  const int dirFd = ::open(parent.empty() ? "." : parent.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dirFd >= 0) {
+    (void)::fsync(dirFd);
+    ::close(dirFd);
+  }
 }
 
 void writeFileAtomic(const std::string& path, const std::string& content) {
@@ -119,12 +128,15 @@ void writeFileAtomic(const std::string& path, const std::string& content) {
   f.commit();
 }
 
-void removeStaleTemporaries(const std::string& dir) {
+namespace {
+// Removes `dir`'s files named `<prefix>*.tmp.<pid>.<n>` whose writer process is gone.
+void removeDeadWriters(const std::string& dir, const std::string& prefix) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
     const size_t at = name.rfind(".tmp.");
     if (at == std::string::npos || !e.is_regular_file(ec)) continue;
     // ".tmp.<pid>.<n>": the writer's process id.
@@ -136,6 +148,15 @@ void removeStaleTemporaries(const std::string& dir) {
     if (end != rest.c_str() + dot || pid <= 0) continue;
     if (pid != long(::getpid()) && ::kill(pid_t(pid), 0) != 0 && errno == ESRCH) fs::remove(e.path(), ec);
   }
+}
+}  // namespace
+
+void removeStaleTemporaries(const std::string& dir) { removeDeadWriters(dir, ""); }
+
+void removeStaleTemporariesOf(const std::string& path) {
+  const std::filesystem::path p(path);
+  const std::string dir = p.has_parent_path() ? p.parent_path().string() : std::string(".");
+  removeDeadWriters(dir, p.filename().string() + ".tmp.");
 }
 
 std::string joinPath(const std::string& dir, const std::string& name) {

@@ -19,6 +19,7 @@
 #include <exception>
 #include <filesystem>
 #include <limits>
+#include <mutex>
 #include <string_view>
 #include <thread>
 #include <utility>
@@ -26,6 +27,7 @@
 
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
+#include "justask/core/isolate.h"
 
 #if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
 #error "feature_store.cpp assumes a little-endian host (the TSV stores little-endian float32)"
@@ -218,6 +220,13 @@ const char* const kColumns[] = {"scanId", "viewpointId", "image_w", "image_h", "
 
 // ---------------------------------------------------------------------------------------
 // HDF5
+
+// Debian's HDF5 is built without thread safety: one thread at a time in it (and none in it
+// while readHdf5 forks its checking child).
+std::mutex& hdf5Mutex() {
+  static std::mutex m;
+  return m;
+}
 
 // Silences HDF5's error stack printing for the scope; restores it afterwards.
 class QuietHdf5 {
@@ -566,14 +575,10 @@ constexpr hsize_t kMaxHdf5FeatureDim = hsize_t(1) << 20;
 constexpr hsize_t kMaxHdf5Compression = 64;
 }  // namespace
 
-FeatureStore readHdf5(const std::string& path) {
+namespace {
+// values=false: the structure only (names, shapes, types, attributes), no values read.
+FeatureStore readHdf5Direct(const std::string& path, bool values) {
   QuietHdf5 quiet;
-  requireRegularFile(path);
-  {
-    std::FILE* probe = std::fopen(path.c_str(), "rb");
-    if (!probe) throw IoError("cannot open " + path + ": " + std::strerror(errno));
-    std::fclose(probe);
-  }
   if (H5Fis_hdf5(path.c_str()) <= 0) throw FormatError(path, "file", "not an HDF5 file");
   H5Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!file.ok()) throw IoError("cannot open HDF5 file " + path);
@@ -637,6 +642,7 @@ FeatureStore readHdf5(const std::string& path) {
     readScalarAttr(ds, "image_w", H5T_NATIVE_INT, vf.imageW);
     readScalarAttr(ds, "image_h", H5T_NATIVE_INT, vf.imageH);
     readScalarAttr(ds, "vfov", H5T_NATIVE_DOUBLE, vf.vfov);
+    if (!values) continue;
     vf.data.resize(static_cast<std::size_t>(kViews) * dim);
     if (H5Dread(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, vf.data.data()) < 0)
       throw FormatError(path, where, "cannot read the values as float32");
@@ -644,8 +650,25 @@ FeatureStore readHdf5(const std::string& path) {
   }
   return store;
 }
+}  // namespace
+
+FeatureStore readHdf5(const std::string& path) {
+  requireRegularFile(path);
+  {
+    std::FILE* probe = std::fopen(path.c_str(), "rb");
+    if (!probe) throw IoError("cannot open " + path + ": " + std::strerror(errno));
+    std::fclose(probe);
+  }
+  // HDF5 1.10 trusts a file's object headers (malformed ones crash it in H5Literate and
+  // H5Aexists: fuzz/regressions/hdf5/): the structure is read once in a child process
+  // first, and only a file whose structure read there cleanly is read here.
+  std::lock_guard<std::mutex> lock(hdf5Mutex());
+  runIsolated(path, "the HDF5 library", [&] { (void)readHdf5Direct(path, false); });
+  return readHdf5Direct(path, true);
+}
 
 void writeHdf5(const FeatureStore& store, const std::string& path, Precision precision) {
+  std::lock_guard<std::mutex> lock(hdf5Mutex());
   QuietHdf5 quiet;
   AtomicFile atomic(path);
   const std::string& tmp = atomic.tempPath();

@@ -356,6 +356,9 @@ PrecomputeResult precomputeFeatures(const PrecomputeOptions& opt) {
   // with this model and these settings: a store of another CNN has the same shape and would
   // pass silently.
   const std::string printPath = fingerprintPath(opt.out);
+  // A run killed while writing the store or its fingerprint left their temporaries.
+  removeStaleTemporariesOf(opt.out);
+  removeStaleTemporariesOf(printPath);
   if (fs::exists(opt.out, ec) && !fs::exists(logPath, ec)) {
     const bool hasPrint = fs::exists(printPath, ec);
     if (hasPrint && readFile(printPath) == fingerprint) {

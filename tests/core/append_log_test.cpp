@@ -142,3 +142,17 @@ TEST(AtomicFile, StaleTemporariesOfDeadWritersAreRemovedOthersKept) {
   EXPECT_TRUE(fs::exists(dir + "/e.png"));
   justask::removeStaleTemporaries(dir + "/missing");  // no folder: nothing to do
 }
+
+TEST(AtomicFile, StaleTemporariesOfOneOutputOnly) {
+  const std::string dir = freshDir("atomic_stale_of");
+  writePlain(dir + "/f.h5.tmp.99999999.0", "a killed writer's store");
+  writePlain(dir + "/f.h5.fingerprint.tmp.99999999.1", "another output's temporary");
+  writePlain(dir + "/g.h5.tmp.99999999.2", "another output's temporary");
+  writePlain(dir + "/f.h5", "done");
+  justask::removeStaleTemporariesOf(dir + "/f.h5");
+  EXPECT_FALSE(fs::exists(dir + "/f.h5.tmp.99999999.0"));
+  EXPECT_TRUE(fs::exists(dir + "/f.h5.fingerprint.tmp.99999999.1"));
+  EXPECT_TRUE(fs::exists(dir + "/g.h5.tmp.99999999.2"));
+  EXPECT_TRUE(fs::exists(dir + "/f.h5"));
+  justask::removeStaleTemporariesOf("no_such_folder/f.h5");
+}

@@ -153,8 +153,11 @@ TEST(FeaturesPrecompute, Hdf5IsDeterministic) {
   PrecomputeOptions o = smallRun(dir + "/b.h5");
   o.stopAfter = 4;
   precomputeFeatures(o);
+  // A run killed while it wrote the store (pid past the kernel's pid_max: a dead writer).
+  justask::writeFileAtomic(dir + "/b.h5.tmp.99999999.0", "a half-written store");
   o.stopAfter = 0;
   ASSERT_TRUE(precomputeFeatures(o).complete);
+  EXPECT_FALSE(fs::exists(dir + "/b.h5.tmp.99999999.0"));
   EXPECT_TRUE(readFile(dir + "/a.h5") == readFile(dir + "/b.h5"));
   const FeatureStore a = loadFeatureStore(dir + "/a.h5");
   EXPECT_EQ(a.dim(), 8);

@@ -49,6 +49,9 @@ class AtomicFile {
 /// `<name>.tmp.<pid>.<n>` behind): those whose process is gone. Not recursive; a missing folder
 /// is fine. Resumable jobs call it on their output folders at start.
 void removeStaleTemporaries(const std::string& dir);
+/// The same for the temporaries of one output file only (`<path>.tmp.<pid>.<n>`): for a job
+/// whose output shares a folder with the user's own files.
+void removeStaleTemporariesOf(const std::string& path);
 
 /// `dir/name` with one separator.
 std::string joinPath(const std::string& dir, const std::string& name);
