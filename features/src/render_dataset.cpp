@@ -133,17 +133,33 @@ RenderDatasetResult renderDataset(const std::string& dataset, const std::vector<
 std::string renderSnapshotFile(Renderer& r, std::shared_ptr<const scene::Scene> scene, const navgraph::NavGraph& graph,
                                int vp, double heading, const RenderSettings& settings, const SnapshotOptions& options,
                                const std::string& dir) {
-  const navgraph::Viewpoint& v = graph.viewpoint(vp);
-  std::vector<SnapshotCandidate> cands;
-  const auto list = navgraph::CandidateIndex::compute(graph, vp, 0, navgraph::CameraConfig{});
-  for (size_t k = 0; k < list.size(); ++k) {
-    const navgraph::Viewpoint& c = *list[k].viewpoint;
-    cands.push_back({int(k) + 1, Eigen::Vector3d(c.position.x(), c.position.y(), c.floorHeight()), c.id});
-  }
-  const CameraPose pose{v.position, heading, 0.0};
-  const std::string file = joinPath(dir, v.id + "_snapshot.png");
-  writeImage(file, makeSnapshot(r, std::move(scene), pose, settings, cands, options));
+  const std::string file = joinPath(dir, graph.viewpoint(vp).id + "_snapshot.png");
+  writeImage(file, renderSnapshot(r, std::move(scene), graph, vp, heading, 0.0, snapshotCandidates(graph, vp, heading),
+                                  settings, options));
   return file;
+}
+
+std::vector<int> snapshotCandidates(const navgraph::NavGraph& graph, int vp, double heading) {
+  std::vector<int> out;
+  for (const auto& c : navgraph::CandidateIndex::compute(graph, vp, navgraph::nearestHeadingIndex(heading),
+                                                         navgraph::CameraConfig{}))
+    out.push_back(c.viewpoint->index);
+  return out;
+}
+
+SnapshotCandidate snapshotMarker(int label, const navgraph::Viewpoint& v) {
+  return {label, Eigen::Vector3d(v.position.x(), v.position.y(), v.floorHeight()), v.id};
+}
+
+ImageRGB renderSnapshot(Renderer& r, std::shared_ptr<const scene::Scene> scene, const navgraph::NavGraph& graph, int vp,
+                        double heading, double elevation, const std::vector<int>& marked,
+                        const RenderSettings& settings, const SnapshotOptions& options, SnapshotLayout* layout) {
+  std::vector<SnapshotCandidate> cands;
+  for (const int i : marked) cands.push_back(snapshotMarker(int(cands.size()) + 1, graph.viewpoint(i)));
+  const CameraPose pose{graph.viewpoint(vp).position, heading, elevation};
+  ImageRGB im = makeSnapshot(r, scene, pose, settings, cands, options, layout);
+  r.setScene(std::move(scene));  // makeSnapshot left the scene with its markers
+  return im;
 }
 
 }  // namespace justask::features

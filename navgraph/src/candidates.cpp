@@ -70,6 +70,11 @@ CandidateIndex::CandidateIndex(std::shared_ptr<const NavGraphSet> graphs, Camera
 
 CandidateIndex::~CandidateIndex() = default;
 
+int nearestHeadingIndex(double heading) {
+  const double h = std::fmod(std::fmod(heading, 2 * kPi) + 2 * kPi, 2 * kPi);
+  return int(std::lround(h / kHeadingIncrement)) % kHeadingCount;
+}
+
 CandidateList CandidateIndex::compute(const NavGraph& graph, int vp, int headingIndex,
                                       const CameraConfig& camera) {
   checkHeadingIndex(headingIndex);

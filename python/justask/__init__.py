@@ -96,6 +96,26 @@ class Renderer:
         return self._r.render_equirect(list(position), width, height, rgb, depth, semantic,
                                        unlit, antialias)
 
+    def render_snapshot(self, graph, viewpoint, heading, elevation=0.0, candidates=None,
+                        kind="panorama", width=640, height=480, vfov=_math.radians(60)):
+        """The asking snapshot: the picture a person sees when the agent asks at
+        ``viewpoint`` (id or index of ``graph``, a NavGraph of the scene set with
+        ``set_scene``) looking at ``heading`` / ``elevation`` (radians).
+
+        ``candidates``: the viewpoints (ids or indices) to mark as numbered markers on the
+        floor, numbered 1.. in that order (the agent's action indices); default every
+        neighbour of ``viewpoint`` in the graph (the panoramic action space). ``kind``:
+        "panorama" (a 360-degree strip with every candidate's badge above the view) or
+        "view" (the view with compass and legend). Returns {"rgb": (H', W', 3) uint8 RGB,
+        "markers": [{"label", "viewpoint", "x", "y" (badge centre, pixels), "radius",
+        "visible" (not hidden by the scene)}]}, the same image as ``justask render
+        --snapshot``. The scene set with ``set_scene`` is kept.
+        """
+        if candidates is not None:
+            candidates = list(candidates)
+        return self._r.render_snapshot(graph, viewpoint, heading, elevation, candidates, kind,
+                                       width, height, vfov)
+
     def render_skybox(self, pose, size=1024, depth=False, unlit=False):
         """Matterport skybox faces of a viewpoint (``pose``: its 4x4 connectivity pose):
         "rgb" (6, size, size, 3) uint8 RGB in skybox order 0..5, "depth" (6, size, size)

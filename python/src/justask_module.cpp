@@ -15,6 +15,7 @@
 #include "justask/features/extractor.h"
 #include "justask/features/feature_store.h"
 #include "justask/features/precompute.h"
+#include "justask/features/render_dataset.h"
 #include "justask/navgraph/camera.h"
 #include "justask/navgraph/nav_graph.h"
 #include "justask/navgraph/navigable.h"
@@ -326,6 +327,44 @@ PYBIND11_MODULE(_core, m) {
         }
         return frameDict(f);
       })
+      .def("render_snapshot", [](PyRenderer& r, const navgraph::NavGraph& g, const py::object& v, double heading,
+                                 double elevation, const py::object& candidates, const std::string& kind, int w,
+                                 int hh, double vfov) {
+        const int at = vpIndex(g, v);
+        std::vector<int> marked;
+        if (candidates.is_none()) {
+          marked = features::snapshotCandidates(g, at, heading);
+        } else {
+          for (const auto& c : candidates) marked.push_back(vpIndex(g, py::reinterpret_borrow<py::object>(c)));
+        }
+        renderer::SnapshotOptions o;
+        o.kind = renderer::parseSnapshotKind(kind);
+        const auto s = settingsOf(w, hh, vfov, true, false, false, false, false, 1);
+        renderer::SnapshotLayout layout;
+        renderer::ImageRGB im;
+        {
+          py::gil_scoped_release nogil;
+          im = features::renderSnapshot(*withScene(r).r, r.scene, g, at, heading, elevation, marked, s, o, &layout);
+        }
+        py::list markers;
+        const auto& drawn = o.kind == renderer::SnapshotKind::Panorama ? layout.markers : layout.viewMarkers;
+        for (const auto& mk : drawn) {
+          py::dict d;
+          d["label"] = mk.label;
+          d["viewpoint"] = g.viewpoint(marked.at(size_t(mk.label - 1))).id;
+          d["x"] = mk.x;
+          d["y"] = mk.y;
+          d["radius"] = mk.radius;
+          d["visible"] = mk.visible;
+          markers.append(d);
+        }
+        py::dict d;
+        d["rgb"] = rgbArray(im);
+        d["markers"] = markers;
+        return d;
+      }, py::arg("graph"), py::arg("viewpoint"), py::arg("heading"), py::arg("elevation") = 0.0,
+         py::arg("candidates") = py::none(), py::arg("kind") = "panorama", py::arg("width") = 640,
+         py::arg("height") = 480, py::arg("vfov") = navgraph::kPi / 3.0)
       .def("render_skybox", [](PyRenderer& r, const py::array_t<double, py::array::c_style | py::array::forcecast>& pose,
                                int size, bool depth, bool unlit) {
         auto s = settingsOf(size, size, 1.0, true, depth, false, unlit, true, 1);

@@ -108,3 +108,37 @@ def test_evaluate_shortest_paths_succeed(dataset, connectivity):
     stay = [{"instr_id": t["instr_id"], "trajectory": t["trajectory"][:1]} for t in trajs]
     summary, _ = justask.evaluate(connectivity, tasks, stay)
     assert summary["success_rate"] < 1.0 and summary["trajectory_length"] == 0.0
+
+
+def test_asking_snapshot_matches_justask_render(dataset, connectivity, graph, justask_binary, tmp_path):
+    from conftest import run_justask
+    vp = start_viewpoint(graph)
+    mesh = os.path.join(dataset, "scans", graph.scan, graph.scan + ".glb")
+    run_justask(justask_binary, "render", "--scene", mesh, "--graph",
+                os.path.join(connectivity, graph.scan + "_connectivity.json"), "--viewpoint", vp,
+                "--heading", "90", "--snapshot", "--backend", "embree", "--width", "160", "--height", "120",
+                "--out", str(tmp_path))
+    cli = justask.read_image(os.path.join(str(tmp_path), vp + "_snapshot.png"))
+    r = justask.Renderer("embree")
+    r.set_scene(mesh)
+    snap = r.render_snapshot(graph, vp, math.radians(90), width=160, height=120)
+    np.testing.assert_array_equal(snap["rgb"], cli)
+    # Every candidate has a badge in the strip, numbered 1.. and naming a neighbour.
+    labels = [m["label"] for m in snap["markers"]]
+    assert labels == list(range(1, len(labels) + 1)) and len(labels) >= 1
+    assert set(m["viewpoint"] for m in snap["markers"]) <= set(graph.neighbors(vp))
+    h, w, _ = snap["rgb"].shape
+    assert all(0 <= m["x"] < w and 0 <= m["y"] < h for m in snap["markers"])
+    # The scene is kept: a plain render afterwards shows no markers.
+    before = r.render(graph.positions[graph.index(vp)], math.radians(90), 0.0, width=160, height=120)["rgb"]
+    r.set_scene(mesh)
+    again = r.render(graph.positions[graph.index(vp)], math.radians(90), 0.0, width=160, height=120)["rgb"]
+    np.testing.assert_array_equal(before, again)
+    # Chosen candidates, the view kind; bad input names the value.
+    one = r.render_snapshot(graph, vp, 0.0, candidates=[graph.neighbors(vp)[0]], kind="view",
+                            width=160, height=120)
+    assert one["rgb"].shape[1] == 160 and all(m["label"] == 1 for m in one["markers"])
+    with pytest.raises(ValueError, match="sideways"):
+        r.render_snapshot(graph, vp, 0.0, kind="sideways")
+    with pytest.raises(KeyError, match="nowhere"):
+        r.render_snapshot(graph, vp, 0.0, candidates=["nowhere"])

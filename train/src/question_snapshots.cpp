@@ -4,24 +4,18 @@
 #include <memory>
 
 #include "justask/core/file_util.h"
+#include "justask/features/render_dataset.h"
 #include "justask/renderer/image.h"
 #include "justask/renderer/renderer.h"
 #include "justask/scene/mesh_io.h"
 
 namespace justask::train {
 
-namespace {
-
-// The marker numbered `label` on the floor under viewpoint `v`.
-renderer::SnapshotCandidate markerAt(int label, const navgraph::Viewpoint& v) {
-  return {label, Eigen::Vector3d(v.position.x(), v.position.y(), v.floorHeight()), v.id};
-}
-
-}  // namespace
+using features::snapshotMarker;
 
 std::vector<renderer::SnapshotCandidate> snapshotCandidates(const std::vector<navgraph::NavigableLocation>& navigable) {
   std::vector<renderer::SnapshotCandidate> out;
-  for (size_t k = 1; k < navigable.size(); ++k) out.push_back(markerAt(int(k), *navigable[k].viewpoint));
+  for (size_t k = 1; k < navigable.size(); ++k) out.push_back(snapshotMarker(int(k), *navigable[k].viewpoint));
   return out;
 }
 
@@ -44,7 +38,7 @@ QuestionSnapshots writeQuestionSnapshots(const std::string& dataset, const std::
       a.answerLabel = 0;
       const auto& cl = world.candidates->get(scan, vp, nearestHeadingIndex(a.heading));
       for (size_t k = 0; k < cl.size(); ++k) {
-        cands.push_back(markerAt(int(k) + 1, *cl[k].viewpoint));
+        cands.push_back(snapshotMarker(int(k) + 1, *cl[k].viewpoint));
         if (cl[k].viewpoint->id == a.answer) a.answerLabel = int(k) + 1;
       }
       const renderer::CameraPose pose{v.position, a.heading, 0.0};

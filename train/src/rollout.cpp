@@ -145,11 +145,6 @@ agent::EncodedInstructions encodeBatch(agent::EnvDropModel& model, const std::ve
   return model->encode(tokens, lengths);
 }
 
-int nearestHeadingIndex(double heading) {
-  const double h = std::fmod(std::fmod(heading, 2 * navgraph::kPi) + 2 * navgraph::kPi, 2 * navgraph::kPi);
-  return int(std::lround(h / navgraph::kHeadingIncrement)) % navgraph::kHeadingCount;
-}
-
 void fillViewFeatures(const AgentWorld& world, int scan, int vp, int headingIndex, float* out) {
   const int D = world.imageDim(), A = agent::kAngleFeatureSize, F = D + A;
   const float* img = D > 0 && !world.pixels ? world.features.get(scan, vp) : nullptr;

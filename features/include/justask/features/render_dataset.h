@@ -65,10 +65,24 @@ struct RenderDatasetResult {
 RenderDatasetResult renderDataset(const std::string& dataset, const std::vector<std::string>& scans,
                                   const std::string& out, const RenderJob& job, bool progress = true);
 
-/// The asking snapshot of viewpoint `vp` of `graph` seen with `heading` (radians; elevation 0):
-/// every candidate of the viewpoint (navgraph::CandidateIndex's, numbered 1.. in its order) on
-/// the floor under its camera centre, in a snapshot of `options.kind` (renderer/snapshot.h),
-/// written atomically to <dir>/<vp>_snapshot.png. Returns the file written.
+/// The viewpoints an agent at `vp` looking at `heading` (radians) may move to, in the order
+/// of its action indices: navgraph::CandidateIndex's candidates at the nearest 30-degree
+/// heading step (EnvDrop's panoramic action space, as the asking agents number them).
+std::vector<int> snapshotCandidates(const navgraph::NavGraph& graph, int vp, double heading);
+
+/// A snapshot marker numbered `label` on the floor under viewpoint `v`'s camera centre.
+renderer::SnapshotCandidate snapshotMarker(int label, const navgraph::Viewpoint& v);
+
+/// The asking snapshot (renderer/snapshot.h) from viewpoint `vp`'s camera centre looking at
+/// `heading`, `elevation` (radians), with the viewpoints `marked` numbered 1.. in that order.
+/// `scene` is the renderer's scene; the renderer is given it back afterwards.
+renderer::ImageRGB renderSnapshot(renderer::Renderer& r, std::shared_ptr<const scene::Scene> scene,
+                                  const navgraph::NavGraph& graph, int vp, double heading, double elevation,
+                                  const std::vector<int>& marked, const renderer::RenderSettings& settings,
+                                  const renderer::SnapshotOptions& options, renderer::SnapshotLayout* layout = nullptr);
+
+/// renderSnapshot of `vp` at `heading` (elevation 0) marking snapshotCandidates, written
+/// atomically to <dir>/<vp>_snapshot.png. Returns the file written.
 std::string renderSnapshotFile(renderer::Renderer& r, std::shared_ptr<const scene::Scene> scene,
                                const navgraph::NavGraph& graph, int vp, double heading,
                                const renderer::RenderSettings& settings, const renderer::SnapshotOptions& options,

@@ -29,6 +29,9 @@ struct CandidateView {
 
 using CandidateList = std::vector<CandidateView>;
 
+/// The heading index (0..11, 30 degrees each) nearest a heading in radians.
+int nearestHeadingIndex(double heading);
+
 /// Computes candidate views on demand and caches them per (scan, viewpoint, heading index).
 /// Queries are thread-safe; a cached query is an atomic load and an index.
 class CandidateIndex {

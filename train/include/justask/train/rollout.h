@@ -105,8 +105,7 @@ struct RolloutResult {
   std::vector<tasks::Trajectory> trajectories;
 };
 
-/// The heading index (0..11, 30 degrees each) nearest a heading in radians.
-int nearestHeadingIndex(double heading);
+using navgraph::nearestHeadingIndex;
 /// The 36 view features [36, D + 128] of `vp` seen with heading index `headingIndex`: the
 /// image features (none when blind; zeros with pixels: the rollout adds the CNN's) and the
 /// angle features relative to that heading.
