@@ -2,10 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <thread>
 
 #include <sched.h>
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -32,12 +37,12 @@ cv::Mat readOrThrow(const std::string& path, int flags) {
 
 // A BGR face image (OpenCV) into RGB texels of GL face skyboxGlFace(k).
 void storeFace(SkyboxTextures& sky, int k, const cv::Mat& bgr) {
-  std::vector<uint32_t>& t = sky.rgb[size_t(skyboxGlFace(k))];
   const int n = sky.size;
-  t.resize(size_t(n) * size_t(n));
+  sky.rgb.resize(6 * size_t(n) * size_t(n));
+  uint32_t* t = sky.rgb.data() + size_t(skyboxGlFace(k)) * size_t(n) * size_t(n);
   for (int r = 0; r < n; ++r) {
     const uint8_t* src = bgr.ptr<uint8_t>(r);
-    uint32_t* dst = &t[size_t(r) * size_t(n)];
+    uint32_t* dst = t + size_t(r) * size_t(n);
     for (int c = 0; c < n; ++c) {
       dst[c] = uint32_t(src[3 * c + 2]) | uint32_t(src[3 * c + 1]) << 8 | uint32_t(src[3 * c]) << 16;
     }
@@ -170,18 +175,18 @@ inline void blendBgr(uint32_t p00, uint32_t p01, uint32_t p10, uint32_t p11, uin
 // RGB only, in two passes per row: the cube-map lookups branch-free (the compiler vectorises
 // them), then the texel fetches and the blend. Same arithmetic as lookup() and sampleRows().
 void sampleRowsRgb(const SkyboxTextures& sky, const float* d0, const float* ddx, const float* ddy, int width,
-                   int y0, int y1, uint8_t* bgr) {
+                   int y0, int y1, uint8_t* bgr, int xFrom = 0) {
   const int n = sky.size;
   const float hn = 0.5f * float(n), c = hn - 0.5f;
   const size_t w = size_t(width);
   std::vector<int32_t> face(w), i0(w), i1(w), j0(w), j1(w);
   std::vector<uint32_t> wa(w), wb(w);
   const uint32_t* faces[6];
-  for (int f = 0; f < 6; ++f) faces[f] = sky.rgb[size_t(f)].data();
+  for (int f = 0; f < 6; ++f) faces[f] = sky.rgbFace(f);
   for (int y = y0; y < y1; ++y) {
     const float fy = float(y);
     const float rowX = d0[0] + fy * ddy[0], rowY = d0[1] + fy * ddy[1], rowZ = d0[2] + fy * ddy[2];
-    for (int x = 0; x < width; ++x) {
+    for (int x = xFrom; x < width; ++x) {
       const float fx = float(x);
       const float dx = rowX + fx * ddx[0], dy = rowY + fx * ddx[1], dz = rowZ + fx * ddx[2];
       const float ax = std::fabs(dx), ay = std::fabs(dy), az = std::fabs(dz);
@@ -206,7 +211,7 @@ void sampleRowsRgb(const SkyboxTextures& sky, const float* d0, const float* ddx,
       j1[size_t(x)] = std::min(iv + 1, n - 1) * n;
     }
     uint8_t* out = bgr + size_t(y) * size_t(width) * 3;
-    for (int x = 0; x < width; ++x) {
+    for (int x = xFrom; x < width; ++x) {
       const uint32_t* tex = faces[face[size_t(x)]];
       const uint32_t p00 = tex[j0[size_t(x)] + i0[size_t(x)]], p01 = tex[j0[size_t(x)] + i1[size_t(x)]];
       const uint32_t p10 = tex[j1[size_t(x)] + i0[size_t(x)]], p11 = tex[j1[size_t(x)] + i1[size_t(x)]];
@@ -215,6 +220,118 @@ void sampleRowsRgb(const SkyboxTextures& sky, const float* d0, const float* ddx,
     }
   }
 }
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define JUSTASK_SKYBOX_AVX2 1
+// One channel group ((p >> shift) & mask) of four texels blended with weights w.., rounded.
+__attribute__((target("avx2"))) inline __m256i blendChannels(__m256i p00, __m256i p01, __m256i p10, __m256i p11,
+                                                             __m256i w00, __m256i w01, __m256i w10, __m256i w11,
+                                                             __m256i mask, int shift, __m256i round) {
+  const __m256i a = _mm256_mullo_epi32(_mm256_and_si256(_mm256_srli_epi32(p00, shift), mask), w00);
+  const __m256i b = _mm256_mullo_epi32(_mm256_and_si256(_mm256_srli_epi32(p01, shift), mask), w01);
+  const __m256i c = _mm256_mullo_epi32(_mm256_and_si256(_mm256_srli_epi32(p10, shift), mask), w10);
+  const __m256i d = _mm256_mullo_epi32(_mm256_and_si256(_mm256_srli_epi32(p11, shift), mask), w11);
+  return _mm256_srli_epi32(_mm256_add_epi32(_mm256_add_epi32(_mm256_add_epi32(a, b), _mm256_add_epi32(c, d)), round), 8);
+}
+
+// sampleRowsRgb eight pixels at a time with AVX2 (chosen at run time): the same float
+// operations in the same order (target "avx2" without "fma", so nothing is contracted; the
+// division is IEEE's as in the scalar loop), so the same pixels; the texel fetches as gathers
+// from the six faces' one buffer. Pixels past the last multiple of 8 go through sampleRowsRgb.
+__attribute__((target("avx2"))) void sampleRowsRgbAvx2(const SkyboxTextures& sky, const float* d0,
+                                                        const float* ddx, const float* ddy, int width, int y0,
+                                                        int y1, uint8_t* bgr) {
+  const int n = sky.size;
+  const float hn = 0.5f * float(n), c = hn - 0.5f;
+  const __m256 vhn = _mm256_set1_ps(hn), vc = _mm256_set1_ps(c), one = _mm256_set1_ps(1.0f);
+  const __m256 zero = _mm256_setzero_ps(), k256 = _mm256_set1_ps(256.0f), half = _mm256_set1_ps(0.5f);
+  const __m256 absMask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7FFFFFFF));
+  const __m256 signBit = _mm256_castsi256_ps(_mm256_set1_epi32(int(0x80000000u)));
+  const __m256 iota = _mm256_setr_ps(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256 ddx0 = _mm256_set1_ps(ddx[0]), ddx1 = _mm256_set1_ps(ddx[1]), ddx2 = _mm256_set1_ps(ddx[2]);
+  const __m256i ione = _mm256_set1_epi32(1), itwo = _mm256_set1_epi32(2), ifour = _mm256_set1_epi32(4);
+  const __m256i izero = _mm256_setzero_si256(), nm1 = _mm256_set1_epi32(n - 1), vn = _mm256_set1_epi32(n);
+  const __m256i faceSize = _mm256_set1_epi32(n * n), i256 = _mm256_set1_epi32(256);
+  const __m256i kRB = _mm256_set1_epi32(0x00FF00FF), kByte = _mm256_set1_epi32(0xFF);
+  const __m256i roundRB = _mm256_set1_epi32(0x00800080), roundG = _mm256_set1_epi32(0x80);
+  // Within each 128-bit half: the B, G, R bytes of its four pixels first (12 bytes).
+  const __m256i pack = _mm256_setr_epi8(0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1,  //
+                                        0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1);
+  const int* tex = reinterpret_cast<const int*>(sky.rgb.data());
+  const int full = width & ~7;
+  for (int y = y0; y < y1; ++y) {
+    const float fy = float(y);
+    const __m256 rowX = _mm256_set1_ps(d0[0] + fy * ddy[0]), rowY = _mm256_set1_ps(d0[1] + fy * ddy[1]);
+    const __m256 rowZ = _mm256_set1_ps(d0[2] + fy * ddy[2]);
+    uint8_t* out = bgr + size_t(y) * size_t(width) * 3;
+    for (int x = 0; x < full; x += 8) {
+      const __m256 fx = _mm256_add_ps(_mm256_set1_ps(float(x)), iota);
+      const __m256 dx = _mm256_add_ps(rowX, _mm256_mul_ps(fx, ddx0));
+      const __m256 dy = _mm256_add_ps(rowY, _mm256_mul_ps(fx, ddx1));
+      const __m256 dz = _mm256_add_ps(rowZ, _mm256_mul_ps(fx, ddx2));
+      const __m256 ax = _mm256_and_ps(dx, absMask), ay = _mm256_and_ps(dy, absMask), az = _mm256_and_ps(dz, absMask);
+      const __m256 xm = _mm256_and_ps(_mm256_cmp_ps(ax, ay, _CMP_GE_OQ), _mm256_cmp_ps(ax, az, _CMP_GE_OQ));
+      const __m256 ym = _mm256_andnot_ps(xm, _mm256_cmp_ps(ay, az, _CMP_GE_OQ));
+      const __m256 ma = _mm256_blendv_ps(_mm256_blendv_ps(az, ay, ym), ax, xm);
+      const __m256 ndx = _mm256_xor_ps(dx, signBit), ndy = _mm256_xor_ps(dy, signBit);
+      const __m256 ndz = _mm256_xor_ps(dz, signBit);
+      const __m256 sx = _mm256_blendv_ps(dz, ndz, _mm256_cmp_ps(dx, zero, _CMP_GT_OQ));  // dx > 0 ? -dz : dz
+      const __m256 sz = _mm256_blendv_ps(ndx, dx, _mm256_cmp_ps(dz, zero, _CMP_GT_OQ));  // dz > 0 ? dx : -dx
+      const __m256 ty = _mm256_blendv_ps(ndz, dz, _mm256_cmp_ps(dy, zero, _CMP_GT_OQ));  // dy > 0 ? dz : -dz
+      const __m256 sc = _mm256_blendv_ps(_mm256_blendv_ps(sz, dx, ym), sx, xm);
+      const __m256 tc = _mm256_blendv_ps(ndy, ty, ym);
+      const __m256i xmi = _mm256_castps_si256(xm), ymi = _mm256_castps_si256(ym);
+      const __m256i fX = _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(dx, zero, _CMP_LE_OQ)), ione);
+      const __m256i fY =
+          _mm256_add_epi32(itwo, _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(dy, zero, _CMP_LE_OQ)), ione));
+      const __m256i fZ =
+          _mm256_add_epi32(ifour, _mm256_and_si256(_mm256_castps_si256(_mm256_cmp_ps(dz, zero, _CMP_LE_OQ)), ione));
+      const __m256i face = _mm256_blendv_epi8(_mm256_blendv_epi8(fZ, fY, ymi), fX, xmi);
+      const __m256 k = _mm256_div_ps(vhn, ma);
+      const __m256 u = _mm256_add_ps(_mm256_mul_ps(sc, k), vc), v = _mm256_add_ps(_mm256_mul_ps(tc, k), vc);
+      const __m256i iu = _mm256_sub_epi32(_mm256_cvttps_epi32(_mm256_add_ps(u, one)), ione);
+      const __m256i iv = _mm256_sub_epi32(_mm256_cvttps_epi32(_mm256_add_ps(v, one)), ione);
+      const __m256i ia =
+          _mm256_cvttps_epi32(_mm256_add_ps(_mm256_mul_ps(_mm256_sub_ps(u, _mm256_cvtepi32_ps(iu)), k256), half));
+      const __m256i ib =
+          _mm256_cvttps_epi32(_mm256_add_ps(_mm256_mul_ps(_mm256_sub_ps(v, _mm256_cvtepi32_ps(iv)), k256), half));
+      const __m256i i0 = _mm256_max_epi32(iu, izero), i1 = _mm256_min_epi32(_mm256_add_epi32(iu, ione), nm1);
+      const __m256i base = _mm256_mullo_epi32(face, faceSize);
+      const __m256i r0 = _mm256_add_epi32(base, _mm256_mullo_epi32(_mm256_max_epi32(iv, izero), vn));
+      const __m256i r1 = _mm256_add_epi32(base, _mm256_mullo_epi32(_mm256_min_epi32(_mm256_add_epi32(iv, ione), nm1), vn));
+      const __m256i p00 = _mm256_i32gather_epi32(tex, _mm256_add_epi32(r0, i0), 4);
+      const __m256i p01 = _mm256_i32gather_epi32(tex, _mm256_add_epi32(r0, i1), 4);
+      const __m256i p10 = _mm256_i32gather_epi32(tex, _mm256_add_epi32(r1, i0), 4);
+      const __m256i p11 = _mm256_i32gather_epi32(tex, _mm256_add_epi32(r1, i1), 4);
+      // blendBgr's fixed point, eight pixels at once.
+      const __m256i nia = _mm256_sub_epi32(i256, ia), nib = _mm256_sub_epi32(i256, ib);
+      const __m256i w00 = _mm256_srli_epi32(_mm256_mullo_epi32(nia, nib), 8);
+      const __m256i w01 = _mm256_srli_epi32(_mm256_mullo_epi32(ia, nib), 8);
+      const __m256i w10 = _mm256_srli_epi32(_mm256_mullo_epi32(nia, ib), 8);
+      const __m256i w11 = _mm256_sub_epi32(_mm256_sub_epi32(_mm256_sub_epi32(i256, w00), w01), w10);
+      const __m256i rb = _mm256_and_si256(
+          blendChannels(p00, p01, p10, p11, w00, w01, w10, w11, kRB, 0, roundRB), kRB);
+      const __m256i g = blendChannels(p00, p01, p10, p11, w00, w01, w10, w11, kByte, 8, roundG);
+      // B | G << 8 | R << 16: the bytes B, G, R (and one spare) of each pixel in memory order.
+      const __m256i px = _mm256_or_si256(_mm256_or_si256(_mm256_srli_epi32(rb, 16), _mm256_slli_epi32(g, 8)),
+                                         _mm256_slli_epi32(_mm256_and_si256(rb, kByte), 16));
+      const __m256i packed = _mm256_shuffle_epi8(px, pack);
+      const __m128i lo = _mm256_castsi256_si128(packed), hi = _mm256_extracti128_si256(packed, 1);
+      uint8_t* o = out + 3 * size_t(x);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(o), lo);  // 12 bytes and 4 that hi overwrites
+      _mm_storel_epi64(reinterpret_cast<__m128i*>(o + 12), hi);
+      const int last = _mm_extract_epi32(hi, 2);
+      std::memcpy(o + 20, &last, 4);
+    }
+  }
+  if (full < width) sampleRowsRgb(sky, d0, ddx, ddy, width, y0, y1, bgr, full);
+}
+
+bool cpuHasAvx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+#endif
 
 // Rows [y0, y1) of a view whose texture-space ray at pixel (x, y) is d0 + x dx + y dy.
 void sampleRows(const SkyboxTextures& sky, const float* d0, const float* ddx, const float* ddy, int width, int y0,
@@ -228,7 +345,7 @@ void sampleRows(const SkyboxTextures& sky, const float* d0, const float* ddx, co
       const float fx = float(x);
       const float dx = rowX + fx * ddx[0], dy = rowY + fx * ddx[1], dz = rowZ + fx * ddx[2];
       const Tap t = lookup(dx, dy, dz, n);
-      const uint32_t* tex = sky.rgb[size_t(t.face)].data();
+      const uint32_t* tex = sky.rgbFace(t.face);
       const uint32_t p00 = tex[size_t(t.j0) * size_t(n) + size_t(t.i0)];
       const uint32_t p01 = tex[size_t(t.j0) * size_t(n) + size_t(t.i1)];
       const uint32_t p10 = tex[size_t(t.j1) * size_t(n) + size_t(t.i0)];
@@ -277,6 +394,11 @@ void renderSkyboxView(const SkyboxTextures& sky, double heading, double elevatio
   const float fdy[3] = {float(dys[0]), float(dys[1]), float(dys[2])};
   auto rows = [&](int y0, int y1) {
     if (depth) sampleRows(sky, fd0, fdx, fdy, width, y0, y1, bgr, depth);
+#ifdef JUSTASK_SKYBOX_AVX2
+    // Gather indices are int32: the six faces must fit (faces up to 18,918 pixels a side).
+    else if (cpuHasAvx2() && 6.0 * double(sky.size) * double(sky.size) < 2147483647.0)
+      sampleRowsRgbAvx2(sky, fd0, fdx, fdy, width, y0, y1, bgr);
+#endif
     else sampleRowsRgb(sky, fd0, fdx, fdy, width, y0, y1, bgr);
   };
   // Rows in a few threads (the pixels are independent); small images in this one.

@@ -20,10 +20,8 @@ SkyboxTextures randomSkybox(int n, const Eigen::Matrix3d& rotation, bool depth) 
   SkyboxTextures sky;
   sky.size = n;
   sky.rotation = rotation;
-  for (auto& f : sky.rgb) {
-    f.resize(size_t(n) * size_t(n));
-    for (auto& v : f) v = uint32_t(byte(rng)) | uint32_t(byte(rng)) << 8 | uint32_t(byte(rng)) << 16;
-  }
+  sky.rgb.resize(6 * size_t(n) * size_t(n));
+  for (auto& v : sky.rgb) v = uint32_t(byte(rng)) | uint32_t(byte(rng)) << 8 | uint32_t(byte(rng)) << 16;
   if (depth) {
     sky.depthSize = n;
     for (auto& f : sky.depth) {
@@ -54,7 +52,7 @@ TEST(SkyboxView, ShowsTheTexelMatterSimMapsToEachWorldDirection) {
           renderSkyboxView(sky, h, e, 1, 1, 0.5, rgbOnly, nullptr);
           EXPECT_TRUE(std::equal(bgr, bgr + 3, rgbOnly));
           const int face = skyboxGlFace(k);
-          const uint32_t texel = sky.rgb[size_t(face)][size_t(j) * n + size_t(i)];  // R | G << 8 | B << 16
+          const uint32_t texel = sky.rgbFace(face)[size_t(j) * n + size_t(i)];  // R | G << 8 | B << 16
           EXPECT_EQ(bgr[0], (texel >> 16) & 0xFF) << "skybox face " << k << " texel " << i << "," << j;
           EXPECT_EQ(bgr[1], (texel >> 8) & 0xFF);
           EXPECT_EQ(bgr[2], texel & 0xFF);

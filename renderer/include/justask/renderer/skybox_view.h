@@ -24,9 +24,11 @@ namespace justask::renderer {
 struct SkyboxTextures {
   int size = 0;       ///< RGB face side, pixels
   int depthSize = 0;  ///< depth face side, pixels (0: no depth)
-  /// By GL face (0 +X, 1 -X, 2 +Y, 3 -Y, 4 +Z, 5 -Z): size * size texels, row t, column s,
-  /// each R | G << 8 | B << 16 (one 32-bit load per texel, two channels per multiply).
-  std::array<std::vector<uint32_t>, 6> rgb;
+  /// The six GL faces (0 +X, 1 -X, 2 +Y, 3 -Y, 4 +Z, 5 -Z) one after the other, face f at
+  /// f * size * size: size * size texels each, row t, column s, each R | G << 8 | B << 16 (one
+  /// 32-bit load per texel, two channels per multiply; one buffer, so one gather base).
+  std::vector<uint32_t> rgb;
+  const uint32_t* rgbFace(int f) const { return rgb.data() + size_t(f) * size_t(size) * size_t(size); }
   /// By GL face: depthSize * depthSize euclidean distances, 0.25 mm units; empty without depth.
   std::array<std::vector<uint16_t>, 6> depth;
   /// Rotation of the viewpoint's connectivity pose (R_pose, poseRotation).
