@@ -38,7 +38,7 @@ cv::Mat readOrThrow(const std::string& path, int flags) {
 // A BGR face image (OpenCV) into RGB texels of GL face skyboxGlFace(k).
 void storeFace(SkyboxTextures& sky, int k, const cv::Mat& bgr) {
   const int n = sky.size;
-  sky.rgb.resize(6 * size_t(n) * size_t(n));
+  sky.rgb.resize(6 * size_t(n) * size_t(n) + 1);  // + 1: the sampler reads texels in pairs
   uint32_t* t = sky.rgb.data() + size_t(skyboxGlFace(k)) * size_t(n) * size_t(n);
   for (int r = 0; r < n; ++r) {
     const uint8_t* src = bgr.ptr<uint8_t>(r);
@@ -223,6 +223,19 @@ void sampleRowsRgb(const SkyboxTextures& sky, const float* d0, const float* ddx,
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #define JUSTASK_SKYBOX_AVX2 1
+// Texels idx and idx + 1 of eight pixels: two 4-lane 64-bit gathers, split into the first
+// and second texels (the second replaced by the first where `same`).
+__attribute__((target("avx2"))) inline void pairGather(const int* tex, __m256i idx, __m256i same, __m256i& first,
+                                                          __m256i& second) {
+  const auto* base = reinterpret_cast<const long long*>(tex);
+  const __m256 a = _mm256_castsi256_ps(_mm256_i32gather_epi64(base, _mm256_castsi256_si128(idx), 4));
+  const __m256 b = _mm256_castsi256_ps(_mm256_i32gather_epi64(base, _mm256_extracti128_si256(idx, 1), 4));
+  // a = f0 s0 f1 s1 | f2 s2 f3 s3, b = f4 s4 f5 s5 | f6 s6 f7 s7.
+  first = _mm256_permute4x64_epi64(_mm256_castps_si256(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0))), 0xD8);
+  second = _mm256_permute4x64_epi64(_mm256_castps_si256(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1))), 0xD8);
+  second = _mm256_blendv_epi8(second, first, same);
+}
+
 // One channel group ((p >> shift) & mask) of four texels blended with weights w.., rounded.
 __attribute__((target("avx2"))) inline __m256i blendChannels(__m256i p00, __m256i p01, __m256i p10, __m256i p11,
                                                              __m256i w00, __m256i w01, __m256i w10, __m256i w11,
@@ -299,10 +312,12 @@ __attribute__((target("avx2"))) void sampleRowsRgbAvx2(const SkyboxTextures& sky
       const __m256i base = _mm256_mullo_epi32(face, faceSize);
       const __m256i r0 = _mm256_add_epi32(base, _mm256_mullo_epi32(_mm256_max_epi32(iv, izero), vn));
       const __m256i r1 = _mm256_add_epi32(base, _mm256_mullo_epi32(_mm256_min_epi32(_mm256_add_epi32(iv, ione), nm1), vn));
-      const __m256i p00 = _mm256_i32gather_epi32(tex, _mm256_add_epi32(r0, i0), 4);
-      const __m256i p01 = _mm256_i32gather_epi32(tex, _mm256_add_epi32(r0, i1), 4);
-      const __m256i p10 = _mm256_i32gather_epi32(tex, _mm256_add_epi32(r1, i0), 4);
-      const __m256i p11 = _mm256_i32gather_epi32(tex, _mm256_add_epi32(r1, i1), 4);
+      // Texels i0 and i0 + 1 of a row in one 64-bit fetch (half the gathered elements); where
+      // the column is clamped (i1 == i0, at a face's edge) the second is the first.
+      const __m256i edge = _mm256_cmpeq_epi32(i0, i1);
+      __m256i p00, p01, p10, p11;
+      pairGather(tex, _mm256_add_epi32(r0, i0), edge, p00, p01);
+      pairGather(tex, _mm256_add_epi32(r1, i0), edge, p10, p11);
       // blendBgr's fixed point, eight pixels at once.
       const __m256i nia = _mm256_sub_epi32(i256, ia), nib = _mm256_sub_epi32(i256, ib);
       const __m256i w00 = _mm256_srli_epi32(_mm256_mullo_epi32(nia, nib), 8);
@@ -396,7 +411,9 @@ void renderSkyboxView(const SkyboxTextures& sky, double heading, double elevatio
     if (depth) sampleRows(sky, fd0, fdx, fdy, width, y0, y1, bgr, depth);
 #ifdef JUSTASK_SKYBOX_AVX2
     // Gather indices are int32: the six faces must fit (faces up to 18,918 pixels a side).
-    else if (cpuHasAvx2() && 6.0 * double(sky.size) * double(sky.size) < 2147483647.0)
+    // The pair fetches need the spare texel after the last face.
+    else if (cpuHasAvx2() && 6.0 * double(sky.size) * double(sky.size) < 2147483647.0 &&
+             sky.rgb.size() > 6 * size_t(sky.size) * size_t(sky.size))
       sampleRowsRgbAvx2(sky, fd0, fdx, fdy, width, y0, y1, bgr);
 #endif
     else sampleRowsRgb(sky, fd0, fdx, fdy, width, y0, y1, bgr);

@@ -20,7 +20,7 @@ SkyboxTextures randomSkybox(int n, const Eigen::Matrix3d& rotation, bool depth) 
   SkyboxTextures sky;
   sky.size = n;
   sky.rotation = rotation;
-  sky.rgb.resize(6 * size_t(n) * size_t(n));
+  sky.rgb.resize(6 * size_t(n) * size_t(n) + 1);  // + the spare texel (vector sampler)
   for (auto& v : sky.rgb) v = uint32_t(byte(rng)) | uint32_t(byte(rng)) << 8 | uint32_t(byte(rng)) << 16;
   if (depth) {
     sky.depthSize = n;
@@ -73,6 +73,23 @@ TEST(SkyboxView, RgbAloneEqualsRgbWithDepth) {
     renderSkyboxView(sky, 0.3, e, 64, 48, 1.2, a.data(), d.data());
     renderSkyboxView(sky, 0.3, e, 64, 48, 1.2, b.data(), nullptr);
     EXPECT_EQ(a, b) << "elevation " << e;
+  }
+}
+
+// The vector sampler (faces with the spare texel, AVX2 where the CPU has it) gives the scalar
+// loop's pixels (faces without it), on every face and in the columns past a multiple of 8.
+TEST(SkyboxView, VectorSamplerEqualsTheScalarLoop) {
+  const SkyboxTextures vec = randomSkybox(24, skyboxCanonicalRotation(), false);
+  SkyboxTextures scalar = vec;
+  scalar.rgb.resize(6 * size_t(vec.size) * size_t(vec.size));
+  const int w = 61, h = 37;
+  std::vector<uint8_t> a(size_t(w) * h * 3), b(a.size());
+  for (double heading : {0.0, 0.8, 2.1, -2.9}) {
+    for (double e : {-1.3, -0.4, 0.0, 0.5, 1.4}) {
+      renderSkyboxView(vec, heading, e, w, h, 1.5, a.data(), nullptr, 1);
+      renderSkyboxView(scalar, heading, e, w, h, 1.5, b.data(), nullptr, 1);
+      EXPECT_EQ(a, b) << "heading " << heading << " elevation " << e;
+    }
   }
 }
 

@@ -26,7 +26,9 @@ struct SkyboxTextures {
   int depthSize = 0;  ///< depth face side, pixels (0: no depth)
   /// The six GL faces (0 +X, 1 -X, 2 +Y, 3 -Y, 4 +Z, 5 -Z) one after the other, face f at
   /// f * size * size: size * size texels each, row t, column s, each R | G << 8 | B << 16 (one
-  /// 32-bit load per texel, two channels per multiply; one buffer, so one gather base).
+  /// 32-bit load per texel, two channels per multiply; one buffer, so one gather base), and
+  /// one spare texel at the end (loadSkyboxTextures adds it): with it the vector sampler reads
+  /// texels in pairs; without it renderSkyboxView samples with the scalar loop.
   std::vector<uint32_t> rgb;
   const uint32_t* rgbFace(int f) const { return rgb.data() + size_t(f) * size_t(size) * size_t(size); }
   /// By GL face: depthSize * depthSize euclidean distances, 0.25 mm units; empty without depth.
