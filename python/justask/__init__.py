@@ -17,7 +17,7 @@ from . import _core
 from ._core import Error, FeatureExtractor, NavGraph  # noqa: F401
 
 __all__ = [
-    "Error", "NavGraph", "load_graph", "Renderer", "FeatureExtractor", "read_features",
+    "Error", "NavGraph", "load_graph", "load_scene", "Renderer", "FeatureExtractor", "read_features",
     "write_features", "skybox_view", "colorize_labels", "read_image", "read_depth", "write_image",
     "generate_house", "generate_dataset", "evaluate", "VIEW_COUNT", "view_heading",
     "view_elevation",
@@ -170,10 +170,19 @@ def write_features(path, features, image_w=640, image_h=480, vfov=60, precision=
     _core.write_features(path, dict(features), image_w, image_h, vfov, precision)
 
 
+def load_scene(path, y_up=False):
+    """Loads a mesh (GLB, OBJ, PLY; Matterport's semantic sidecars when beside it) as numpy
+    arrays, world z-up, metres (``y_up`` turns habitat-style GLBs). Returns {"scan",
+    "positions" (V, 3) float32, "normals" (V, 3), "triangles_index" (T, 3) uint32,
+    "triangles" (T), per triangle "category" (T,) int32 mpcat40 (0 = void), "instance" and
+    "room" (T,) int32 (-1 = none), "rooms" [{"index", "type", "code", "level", "bounds"}],
+    "levels", "bounds" [(min x, y, z), (max x, y, z)]}."""
+    return _core.load_scene(path, y_up)
+
+
 def generate_house(seed=1, out="", furnish=True):
     """Generates a procedural house (z-up, metres); writes a GLB when ``out`` is given.
-    Returns {"scan", "triangles", "rooms", "levels", "positions" (V, 3) float32,
-    "triangles_index" (T, 3) uint32}."""
+    Returns the house as ``load_scene`` does."""
     return _core.generate_house(seed, out, furnish)
 
 

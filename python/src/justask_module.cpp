@@ -150,6 +150,60 @@ Eigen::Matrix4d poseFromArray(const py::array_t<double, py::array::c_style | py:
   return p;
 }
 
+// ---- scenes ----------------------------------------------------------------------------------
+
+py::array_t<float> vec3Array(const std::vector<scene::Vec3f>& v) {
+  py::array_t<float> a({py::ssize_t(v.size()), py::ssize_t(3)});
+  for (size_t i = 0; i < v.size(); ++i)
+    for (int k = 0; k < 3; ++k) a.mutable_data()[3 * i + size_t(k)] = v[i][k];
+  return a;
+}
+
+py::list boundsList(const scene::Bounds& b) {
+  py::list out;
+  out.append(py::make_tuple(b.min[0], b.min[1], b.min[2]));
+  out.append(py::make_tuple(b.max[0], b.max[1], b.max[2]));
+  return out;
+}
+
+// A scene as numpy arrays: vertices, triangles, per-triangle semantic ids, rooms and levels.
+py::dict sceneDict(const scene::Scene& s) {
+  py::dict d;
+  d["scan"] = s.name;
+  d["positions"] = vec3Array(s.positions);
+  d["normals"] = vec3Array(s.normals);
+  const size_t t = s.indices.size() / 3;
+  py::array_t<uint32_t> tri({py::ssize_t(t), py::ssize_t(3)});
+  std::memcpy(tri.mutable_data(), s.indices.data(), s.indices.size() * sizeof(uint32_t));
+  d["triangles_index"] = tri;
+  d["triangles"] = t;
+  const std::vector<py::ssize_t> shape{py::ssize_t(t)};
+  py::array_t<int32_t> cat(shape), inst(shape), room(shape);
+  for (size_t i = 0; i < t; ++i) {
+    const scene::SemanticIds ids = i < s.triangleSemantics.size() ? s.triangleSemantics[i] : scene::SemanticIds{};
+    cat.mutable_data()[i] = ids.category;
+    inst.mutable_data()[i] = ids.instance;
+    room.mutable_data()[i] = ids.room;
+  }
+  d["category"] = cat;
+  d["instance"] = inst;
+  d["room"] = room;
+  py::list rooms;
+  for (const auto& r : s.rooms) {
+    py::dict e;
+    e["index"] = r.index;
+    e["type"] = r.type;
+    e["code"] = std::string(1, r.code);
+    e["level"] = r.level;
+    e["bounds"] = boundsList(r.box);
+    rooms.append(e);
+  }
+  d["rooms"] = rooms;
+  d["levels"] = s.levels.size();
+  d["bounds"] = boundsList(s.bounds);
+  return d;
+}
+
 // ---- tasks -----------------------------------------------------------------------------------
 
 // A JSON value as Python objects (numbers keep NaN, which JSON text cannot).
@@ -494,20 +548,14 @@ PYBIND11_MODULE(_core, m) {
     o.furnish = furnish;
     const auto s = scene::generateHouse(o);
     if (!out.empty()) scene::writeGlb(*s, out);
-    py::dict d;
-    d["scan"] = s->name;
-    d["triangles"] = s->indices.size() / 3;
-    d["rooms"] = s->rooms.size();
-    d["levels"] = s->levels.size();
-    py::array_t<float> pos({py::ssize_t(s->positions.size()), py::ssize_t(3)});
-    for (size_t i = 0; i < s->positions.size(); ++i)
-      for (int k = 0; k < 3; ++k) pos.mutable_data()[3 * i + size_t(k)] = s->positions[i][k];
-    py::array_t<uint32_t> tri({py::ssize_t(s->indices.size() / 3), py::ssize_t(3)});
-    std::memcpy(tri.mutable_data(), s->indices.data(), s->indices.size() * sizeof(uint32_t));
-    d["positions"] = pos;
-    d["triangles_index"] = tri;
-    return d;
+    return sceneDict(*s);
   }, py::arg("seed") = 1, py::arg("out") = "", py::arg("furnish") = true);
+
+  m.def("load_scene", [](const std::string& path, bool yUp) {
+    scene::LoadOptions lo;
+    lo.yUp = yUp;
+    return sceneDict(*scene::loadScene(path, lo));
+  }, py::arg("path"), py::arg("y_up") = false);
 
   m.def("generate_dataset", [](const std::string& out, int houses, int unseen, int paths, uint64_t seed, int threads,
                                bool progress) {

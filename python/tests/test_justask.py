@@ -85,8 +85,24 @@ def test_feature_extractor(dataset, graph):
 def test_generate_house(tmp_path):
     out = str(tmp_path / "house.glb")
     h = justask.generate_house(seed=3, out=out, furnish=False)
-    assert h["rooms"] >= 6 and h["positions"].shape[1] == 3 and os.path.getsize(out) > 0
+    assert len(h["rooms"]) >= 6 and h["positions"].shape[1] == 3 and os.path.getsize(out) > 0
     assert h["triangles_index"].shape == (h["triangles"], 3)
+    assert all(r["type"] and len(r["bounds"]) == 2 for r in h["rooms"])
+    # The GLB read back: the same triangles, semantic ids per triangle.
+    s = justask.load_scene(out)
+    assert s["triangles"] == h["triangles"] and s["triangles_index"].max() < len(s["positions"])
+
+    def areas(d):  # triangle areas by mpcat40 category (the loader may merge shared vertices)
+        p = d["positions"][d["triangles_index"]]
+        a = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
+        return np.bincount(d["category"], weights=a, minlength=41)
+
+    assert s["category"].shape == (s["triangles"],) and s["category"].max() > 0
+    np.testing.assert_allclose(areas(s), areas(h), rtol=1e-4, atol=1e-6)
+    lo, hi = s["bounds"]
+    assert all(a < b for a, b in zip(lo, hi))
+    with pytest.raises(OSError, match="nowhere.glb"):
+        justask.load_scene(str(tmp_path / "nowhere.glb"))
 
 
 def test_evaluate_shortest_paths_succeed(dataset, connectivity):
