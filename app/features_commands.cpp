@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "justask/core/error.h"
+#include "justask/core/ranks.h"
 #include "justask/core/string_util.h"
 #include "justask/core/timer.h"
 #include "justask/features/feature_store.h"
@@ -70,6 +71,7 @@ features::PrecomputeOptions precomputeOptions(const FeaturesArgs& a) {
 void runFeatures(const FeaturesArgs& a) {
   const features::PrecomputeOptions o = precomputeOptions(a);
   const features::PrecomputeResult r = features::precomputeFeatures(o);
+  if (ranks().rank != 0) return;  // rank 0 speaks for the job
   if (r.alreadyDone) {
     std::printf("%s is there, made with this model and these settings: nothing to do (remove it to recompute)\n", o.out.c_str());
     return;
@@ -79,10 +81,12 @@ void runFeatures(const FeaturesArgs& a) {
                 r.computed + r.resumed, r.viewpoints);
     return;
   }
-  std::printf("%zu viewpoints x 36 x %d -> %s: %zu computed, %zu resumed from the work log%s in %.1f s", r.viewpoints,
-              r.dim, o.out.c_str(), r.computed, r.resumed, r.droppedBytes ? " (a torn record dropped)" : "", r.seconds);
-  if (r.computed > 0) {
-    std::printf(" (%.1f viewpoints/s; rendering %.1f s with %s, CNN %.1f s)", double(r.computed) / r.seconds,
+  const std::string by = r.ranks > 1 ? " by " + std::to_string(r.ranks) + " ranks" : "";
+  std::printf("%zu viewpoints x 36 x %d -> %s: %zu computed%s, %zu resumed from the work log%s in %.1f s", r.viewpoints,
+              r.dim, o.out.c_str(), r.computedByAll, by.c_str(), r.resumed,
+              r.droppedBytes ? " (a torn record dropped)" : "", r.seconds);
+  if (r.computedByAll > 0) {
+    std::printf(" (%.1f viewpoints/s; rank 0: rendering %.1f s with %s, CNN %.1f s)", double(r.computedByAll) / r.seconds,
                 r.renderSeconds, r.rendererDescription.c_str(), r.cnnSeconds);
   }
   std::printf("; model %s\n", r.model.c_str());

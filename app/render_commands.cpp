@@ -11,6 +11,7 @@
 
 #include "commands.h"
 #include "justask/core/error.h"
+#include "justask/core/ranks.h"
 #include "justask/core/string_util.h"
 #include "justask/core/timer.h"
 #include "justask/features/render_dataset.h"
@@ -178,9 +179,12 @@ void runRender(const RenderArgs& a) {
 void runRenderDataset(const RenderArgs& a) {
   const features::RenderJob job = makeJob(a);
   const auto r = features::renderDataset(a.dataset, splitList(a.scans), a.out, job);
-  std::printf("%zu viewpoints of %zu scans: %zu rendered, %zu already done; %zu views in %.1f s (%.1f views/s)%s%s\n",
-              r.viewpoints, r.scans, r.rendered, r.skipped, r.views, r.seconds,
-              r.seconds > 0 ? double(r.views) / r.seconds : 0.0, r.rendererDescription.empty() ? "" : " with ",
+  if (ranks().rank != 0) return;  // rank 0 speaks for the job
+  const std::string by = r.ranks > 1 ? " by " + std::to_string(r.ranks) + " ranks" : "";
+  const double views = r.rendered > 0 ? double(r.views) * double(r.renderedByAll) / double(r.rendered) : 0.0;
+  std::printf("%zu viewpoints of %zu scans: %zu rendered%s, %zu already done; %.0f views in %.1f s (%.1f views/s)%s%s\n",
+              r.viewpoints, r.scans, r.renderedByAll, by.c_str(), r.skipped, views, r.seconds,
+              r.seconds > 0 ? views / r.seconds : 0.0, r.rendererDescription.empty() ? "" : " with ",
               r.rendererDescription.c_str());
 }
 

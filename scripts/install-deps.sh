@@ -25,6 +25,8 @@ PACKAGES=(
   pybind11-dev python3-dev python3-pytest
   # `make fuzz`: libFuzzer harnesses with AddressSanitizer and UBSan
   clang-14 libclang-rt-14-dev
+  # the sharded jobs across processes and machines (mpirun; docs/SCALING.md)
+  openmpi-bin libopenmpi-dev
 )
 
 missing=()

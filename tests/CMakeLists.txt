@@ -55,6 +55,14 @@ if(JUSTASK_TORCH)
                    --justask $<TARGET_FILE:justask> --kills 3 --full-disk --quick
                    --jobs dataset,render-dataset,features,features-h5,cnn-train,agent-train,speaker-train,experiment-asa,serve)
   set_tests_properties(kill_schedule PROPERTIES TIMEOUT 900)
+  # The sharded jobs under `mpirun -np 2` (docs/SCALING.md): the same bytes as one process, a
+  # killed rank resumed (with 2 ranks and with 1), disagreeing ranks stopped, a failing rank named.
+  find_program(MPIRUN mpirun)
+  if(MPIRUN)
+    add_test(NAME mpi_jobs
+             COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/mpi_check.py --justask $<TARGET_FILE:justask>)
+    set_tests_properties(mpi_jobs PROPERTIES TIMEOUT 600 LABELS mpi)
+  endif()
 endif()
 
 # The Python modules' tests (python/tests, pytest with JUSTASK_PYTHON's interpreter): the batch

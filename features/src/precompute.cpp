@@ -22,6 +22,7 @@
 #include "justask/core/append_log.h"
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
+#include "justask/core/ranks.h"
 #include "justask/core/json_util.h"
 #include "justask/core/progress.h"
 #include "justask/core/string_util.h"
@@ -304,6 +305,31 @@ std::vector<std::string> datasetSplitScans(const std::string& dataset, const std
 }
 
 std::string workLogPath(const std::string& out) { return out + ".worklog"; }
+
+std::string rankWorkLogPath(const std::string& out, int rank) {
+  return rank == 0 ? workLogPath(out) : workLogPath(out) + "." + std::to_string(rank);
+}
+
+std::vector<std::string> existingWorkLogs(const std::string& out) {
+  std::vector<std::string> found;
+  std::error_code ec;
+  const std::string log = workLogPath(out);
+  if (fs::exists(log, ec)) found.push_back(log);
+  const fs::path p(log);
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  const std::string prefix = p.filename().string() + ".";
+  std::vector<std::pair<long, std::string>> ranked;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.find_first_not_of("0123456789") != std::string::npos || digits.size() > 6) continue;
+    ranked.emplace_back(std::stol(digits), (dir / name).string());
+  }
+  std::sort(ranked.begin(), ranked.end());
+  for (auto& r : ranked) found.push_back(std::move(r.second));
+  return found;
+}
 std::string fingerprintPath(const std::string& out) { return out + ".fingerprint"; }
 
 PrecomputeResult precomputeFeatures(const PrecomputeOptions& opt) {
@@ -352,14 +378,25 @@ PrecomputeResult precomputeFeatures(const PrecomputeOptions& opt) {
   fp << "\n";
   const std::string fingerprint = fp.str();
 
+  // Under mpirun the ranks share the work: the same settings on every rank, checked first.
+  const RankInfo& rk = ranks();
+  requireSameSettings("features", fingerprint + "out " + opt.out + "\nviewpoints " + std::to_string(res.viewpoints) +
+                                      "\nstore " + ext + (opt.precision == Precision::Float16 ? " float16" : "") + "\n");
+  const bool leader = rk.rank == 0;
+  const std::string ownLog = rankWorkLogPath(opt.out, rk.rank);
+
   // A finished store (no work log) is reused only when its fingerprint file says it was made
   // with this model and these settings: a store of another CNN has the same shape and would
   // pass silently.
   const std::string printPath = fingerprintPath(opt.out);
-  // A run killed while writing the store or its fingerprint left their temporaries.
-  removeStaleTemporariesOf(opt.out);
-  removeStaleTemporariesOf(printPath);
-  if (fs::exists(opt.out, ec) && !fs::exists(logPath, ec)) {
+  // A run killed while writing the store or its fingerprint left their temporaries (only
+  // rank 0 writes them; a pid is only meaningful on its own machine).
+  if (leader) {
+    removeStaleTemporariesOf(opt.out);
+    removeStaleTemporariesOf(printPath);
+  }
+  const std::vector<std::string> logs = existingWorkLogs(opt.out);
+  if (fs::exists(opt.out, ec) && logs.empty()) {
     const bool hasPrint = fs::exists(printPath, ec);
     if (hasPrint && readFile(printPath) == fingerprint) {
       res.alreadyDone = true;
@@ -375,29 +412,42 @@ PrecomputeResult precomputeFeatures(const PrecomputeOptions& opt) {
     }
   }
 
-  // 3. Resume from the work log.
-  LogContents log = readLog(logPath);
-  if (log.exists && !log.fingerprint.empty() && log.fingerprint != fingerprint) {
-    if (!opt.replaceStale)
-      throw InvalidArgument("features: the work log " + logPath +
-                            " was written with another model or other settings; remove it to start over");
-    fs::remove(logPath, ec);
-    log = LogContents{};
-  }
-  std::map<std::string, ViewpointFeatures> done;
+  // 3. Resume from the work logs: every rank's (of this run's or an earlier run's rank count)
+  // is read by every rank, so they agree on what is left.
   std::set<std::string> wanted;
   for (const auto& sc : scanList)
     for (int i = 0; i < sc.graph->size(); ++i) wanted.insert(FeatureStore::key(sc.id, sc.graph->viewpoint(i).id));
-  for (auto& r : log.records) {
-    std::string k = FeatureStore::key(r.scan, r.viewpoint);
-    if (wanted.count(k)) done[k] = std::move(r);
+  std::set<std::string> done;
+  bool ownLogFresh = true;
+  size_t ownGoodBytes = 0;
+  std::vector<std::string> staleLogs;
+  for (const std::string& path : logs) {
+    LogContents log = readLog(path);
+    const bool own = path == ownLog;
+    if (!log.fingerprint.empty() && log.fingerprint != fingerprint) {
+      if (!opt.replaceStale)
+        throw InvalidArgument("features: the work log " + path +
+                              " was written with another model or other settings; remove it to start over");
+      staleLogs.push_back(path);
+      continue;
+    }
+    for (const auto& r : log.records) {
+      const std::string k = FeatureStore::key(r.scan, r.viewpoint);
+      if (wanted.count(k)) done.insert(k);
+    }
+    if (own) {
+      ownLogFresh = log.fingerprint.empty();
+      ownGoodBytes = log.goodBytes;
+      res.droppedBytes = ownLogFresh ? log.totalBytes : log.totalBytes - log.goodBytes;
+    }
   }
-  log.records.clear();
   res.resumed = done.size();
-  const bool freshLog = log.fingerprint.empty();
-  res.droppedBytes = freshLog ? log.totalBytes : log.totalBytes - log.goodBytes;
+  barrier();  // every rank has read every log: from here on each writes its own
+  if (leader)
+    for (const std::string& path : staleLogs) fs::remove(path, ec);
+  if (std::find(staleLogs.begin(), staleLogs.end(), ownLog) != staleLogs.end()) ownLogFresh = true;
   std::string header;
-  if (freshLog) {
+  if (ownLogFresh) {
     header.assign(kLogMagic, sizeof(kLogMagic));
     put(header, uint32_t(fingerprint.size()));
     header += fingerprint;
@@ -408,109 +458,149 @@ PrecomputeResult precomputeFeatures(const PrecomputeOptions& opt) {
     if (!parent.empty()) fs::create_directories(parent, ec);
     if (ec) throw IoError("features: cannot create the folder " + parent.string() + ": " + ec.message());
   }
-  // The valid prefix is kept (a torn record cut off, with a message) and appended to.
-  if (!freshLog) truncateAppendedLog(logPath, log.goodBytes, "a torn record");
-  AppendLog writer(logPath, freshLog);
-  if (freshLog) writer.append(header);
 
-  // 4. Render (thread) -> bounded queue -> CNN (this thread) -> work log.
+  // This rank's share: an equal slice of the viewpoints left, in scan order (so a rank loads
+  // few meshes and the ranks' work is balanced by the scans' sizes).
+  std::vector<std::pair<size_t, int>> left;  // scan index, viewpoint index
+  for (size_t sIdx = 0; sIdx < scanList.size(); ++sIdx)
+    for (int i = 0; i < scanList[sIdx].graph->size(); ++i)
+      if (!done.count(FeatureStore::key(scanList[sIdx].id, scanList[sIdx].graph->viewpoint(i).id)))
+        left.emplace_back(sIdx, i);
+  const size_t from = left.size() * size_t(rk.rank) / size_t(rk.size);
+  const size_t to = left.size() * size_t(rk.rank + 1) / size_t(rk.size);
+  std::vector<std::pair<size_t, std::vector<int>>> todo;  // scan index, viewpoint indices
+  for (size_t k = from; k < to; ++k) {
+    if (todo.empty() || todo.back().first != left[k].first) todo.emplace_back(left[k].first, std::vector<int>{});
+    todo.back().second.push_back(left[k].second);
+  }
+  const size_t remaining = to - from;
+
+  // 4. Render (thread) -> bounded queue -> CNN (this thread) -> this rank's work log.
   renderer::RenderSettings rs;
   rs.width = opt.width;
   rs.height = opt.height;
   rs.vfov = opt.vfovDeg * kPi / 180.0;
   rs.validate();
-  std::vector<std::pair<size_t, std::vector<int>>> todo;  // scan index, viewpoint indices
-  size_t remaining = 0;
-  for (size_t s = 0; s < scanList.size(); ++s) {
-    std::vector<int> vps;
-    for (int i = 0; i < scanList[s].graph->size(); ++i)
-      if (!done.count(FeatureStore::key(scanList[s].id, scanList[s].graph->viewpoint(i).id))) vps.push_back(i);
-    remaining += vps.size();
-    if (!vps.empty()) todo.emplace_back(s, std::move(vps));
-  }
-
-  ProgressBar bar("features " + std::to_string(res.viewpoints) + " viewpoints", res.viewpoints, opt.progress);
+  ProgressBar bar("features " + std::to_string(res.viewpoints) + " viewpoints" +
+                      (rk.size > 1 ? " (" + std::to_string(rk.size) + " ranks)" : ""),
+                  res.viewpoints, opt.progress && leader);
   bar.resumeAt(done.size());
-  if (remaining > 0) {
-    renderer::BackendRequest req;
-    req.backend = opt.backend;
-    req.threads = opt.renderThreads;
-    std::unique_ptr<renderer::Renderer> rend = renderer::createRenderer(req);
-    res.rendererDescription = rend->description();
-    BoundedQueue queue(size_t(std::max(1, opt.queueDepth)));
-    std::exception_ptr renderError;
-    std::atomic<double> renderSeconds{0};
-    std::thread producer([&] {
-      try {
-        double busy = 0;
-        for (const auto& [s, vps] : todo) {
-          const DatasetScan& sc = scanList[s];
-          Stopwatch t;
-          rend->setScene(scene::loadScene(sc.mesh));
-          for (int i : vps) {
-            const navgraph::Viewpoint& vp = sc.graph->viewpoint(i);
-            RenderedViewpoint item;
-            item.scan = sc.id;
-            item.viewpoint = vp.id;
-            std::vector<renderer::Frame> frames =
-                renderer::renderDiscretizedViews(*rend, vp.position, rs);
-            item.views.reserve(frames.size());
-            for (auto& f : frames) item.views.push_back(std::move(f.rgb));
-            busy += t.seconds();
-            if (!queue.push(std::move(item))) {
-              renderSeconds = busy;
-              queue.finish();
-              return;
+  RankProgress progress;
+  std::exception_ptr failure;
+  bool stoppedEarly = false;
+  try {
+    // The valid prefix is kept (a torn record cut off, with a message) and appended to.
+    if (!ownLogFresh) truncateAppendedLog(ownLog, ownGoodBytes, "a torn record");
+    AppendLog writer(ownLog, ownLogFresh);
+    if (ownLogFresh) writer.append(header);
+    if (remaining > 0) {
+      renderer::BackendRequest req;
+      req.backend = opt.backend;
+      req.threads = opt.renderThreads;
+      std::unique_ptr<renderer::Renderer> rend = renderer::createRenderer(req);
+      res.rendererDescription = rend->description();
+      BoundedQueue queue(size_t(std::max(1, opt.queueDepth)));
+      std::exception_ptr renderError;
+      std::atomic<double> renderSeconds{0};
+      std::thread producer([&] {
+        try {
+          double busy = 0;
+          for (const auto& [sIdx, vps] : todo) {
+            const DatasetScan& sc = scanList[sIdx];
+            Stopwatch t;
+            rend->setScene(scene::loadScene(sc.mesh));
+            for (int i : vps) {
+              const navgraph::Viewpoint& vp = sc.graph->viewpoint(i);
+              RenderedViewpoint item;
+              item.scan = sc.id;
+              item.viewpoint = vp.id;
+              std::vector<renderer::Frame> frames = renderer::renderDiscretizedViews(*rend, vp.position, rs);
+              item.views.reserve(frames.size());
+              for (auto& f : frames) item.views.push_back(std::move(f.rgb));
+              busy += t.seconds();
+              if (!queue.push(std::move(item))) {
+                renderSeconds = busy;
+                queue.finish();
+                return;
+              }
+              t.reset();
             }
-            t.reset();
           }
+          renderSeconds = busy;
+        } catch (...) {
+          renderError = std::current_exception();
         }
-        renderSeconds = busy;
+        queue.finish();
+      });
+      try {
+        RenderedViewpoint item;
+        while (queue.pop(item)) {
+          Stopwatch t;
+          ViewpointFeatures vf;
+          vf.scan = item.scan;
+          vf.viewpoint = item.viewpoint;
+          vf.imageW = opt.width;
+          vf.imageH = opt.height;
+          vf.vfov = opt.vfovDeg;
+          vf.data = extractor.extract(item.views);
+          res.cnnSeconds += t.seconds();
+          writer.append(encodeRecord(vf, res.dim));
+          ++res.computed;
+          progress.add(1);
+          if (leader) bar.update(done.size() + size_t(progress.total()));
+          if (opt.stopAfter > 0 && res.computed >= opt.stopAfter) break;
+        }
       } catch (...) {
-        renderError = std::current_exception();
+        queue.cancel();
+        producer.join();
+        throw;
       }
-      queue.finish();
-    });
-    try {
-      RenderedViewpoint item;
-      while (queue.pop(item)) {
-        Stopwatch t;
-        ViewpointFeatures vf;
-        vf.scan = item.scan;
-        vf.viewpoint = item.viewpoint;
-        vf.imageW = opt.width;
-        vf.imageH = opt.height;
-        vf.vfov = opt.vfovDeg;
-        vf.data = extractor.extract(item.views);
-        res.cnnSeconds += t.seconds();
-        writer.append(encodeRecord(vf, res.dim));
-        done[FeatureStore::key(vf.scan, vf.viewpoint)] = std::move(vf);
-        ++res.computed;
-        bar.update(done.size());
-        if (opt.stopAfter > 0 && res.computed >= opt.stopAfter) break;
-      }
-    } catch (...) {
       queue.cancel();
       producer.join();
-      throw;
+      res.renderSeconds = renderSeconds;
+      if (renderError) std::rethrow_exception(renderError);
+      stoppedEarly = opt.stopAfter > 0 && res.computed >= opt.stopAfter && res.computed < remaining;
     }
-    queue.cancel();
-    producer.join();
-    res.renderSeconds = renderSeconds;
-    if (renderError) std::rethrow_exception(renderError);
-    if (opt.stopAfter > 0 && res.computed >= opt.stopAfter && done.size() < res.viewpoints) {
-      res.seconds = clock.seconds();
-      return res;  // as if killed: the work log stays
+  } catch (...) {
+    failure = std::current_exception();
+  }
+  agreeOnOutcome("features", failure);  // every rank's work is in its log, or the job stops here
+  progress.finish();
+  res.ranks = rk.size;
+  res.computedByAll = size_t(progress.total());
+  // As if killed (a test's stopAfter on any rank): the work logs stay.
+  const std::vector<std::string> stops = allGather(stoppedEarly ? "1" : "");
+  if (std::any_of(stops.begin(), stops.end(), [](const std::string& x) { return !x.empty(); })) {
+    res.seconds = clock.seconds();
+    return res;
+  }
+
+  // 5. Compact (rank 0): the store from every work log (atomic), then drop the logs.
+  std::exception_ptr mergeFailure;
+  if (leader) {
+    try {
+      bar.update(res.viewpoints);
+      bar.finish();
+      FeatureStore store;
+      for (const std::string& path : existingWorkLogs(opt.out)) {
+        LogContents log = readLog(path);
+        if (log.fingerprint != fingerprint) continue;
+        for (auto& r : log.records) {
+          const std::string k = FeatureStore::key(r.scan, r.viewpoint);
+          if (wanted.count(k) && !store.contains(r.scan, r.viewpoint)) store.put(std::move(r));
+        }
+      }
+      if (store.size() != wanted.size())
+        throw IoError("features: the work logs of " + opt.out + " hold " + std::to_string(store.size()) + " of " +
+                      std::to_string(wanted.size()) + " viewpoints after every rank finished");
+      saveFeatureStore(store, opt.out, opt.precision);
+      writeFileAtomic(printPath, fingerprint);
+      for (const std::string& path : existingWorkLogs(opt.out)) fs::remove(path, ec);
+    } catch (...) {
+      mergeFailure = std::current_exception();
     }
   }
-  bar.finish();
-
-  // 5. Compact: the store (atomic), then drop the log.
-  FeatureStore store;
-  for (auto& kv : done) store.put(std::move(kv.second));
-  saveFeatureStore(store, opt.out, opt.precision);
-  writeFileAtomic(printPath, fingerprint);
-  fs::remove(logPath, ec);
+  agreeOnOutcome("features", mergeFailure);
   res.complete = true;
   res.seconds = clock.seconds();
   return res;

@@ -2,9 +2,11 @@
 
 #include <filesystem>
 #include <memory>
+#include <sstream>
 
 #include "dataset_scans.h"
 #include "justask/core/file_util.h"
+#include "justask/core/ranks.h"
 #include "justask/core/progress.h"
 #include "justask/core/timer.h"
 #include "justask/renderer/image.h"
@@ -106,27 +108,64 @@ RenderDatasetResult renderDataset(const std::string& dataset, const std::vector<
     j.scan = std::move(sc);
     jobs.push_back(std::move(j));
   }
-  Stopwatch clock;
-  std::unique_ptr<Renderer> renderer;
-  if (res.skipped < res.viewpoints) renderer = createRenderer(job.backend);
-  ProgressBar bar("render " + std::to_string(res.viewpoints) + " viewpoints", res.viewpoints, progress);
-  size_t done = res.skipped;
-  bar.update(done);
-  for (const ScanJob& j : jobs) {
-    removeStaleTemporaries(j.dir);
-    if (j.todo.empty()) continue;
-    scene::LoadOptions lo;
-    lo.yUp = job.yUp;
-    renderer->setScene(scene::loadScene(j.scan.mesh, lo));
-    for (int i : j.todo) {
-      res.views += size_t(renderViewpoint(*renderer, j.scan.graph->viewpoint(i), job, j.dir));
-      ++res.rendered;
-      bar.update(++done);
-    }
+  // Under mpirun: the same job on every rank, then an equal slice each of what is left, in
+  // scan order. Every rank has looked at the files (and removed dead writers' temporaries)
+  // before any rank writes.
+  const RankInfo& rk = ranks();
+  res.ranks = rk.size;
+  {
+    std::ostringstream settings;
+    settings << "mode " << int(job.mode) << "\nsize " << job.settings.width << "x" << job.settings.height << " vfov "
+             << job.settings.vfov << " rgb " << job.settings.rgb << " depth " << job.settings.depth << " semantic "
+             << job.settings.semantic << " euclidean " << job.settings.euclideanDepth << " antialias "
+             << job.settings.antialias << " shading " << int(job.settings.shading) << "\nview " << job.heading << " "
+             << job.elevation << " jpeg " << job.jpegQuality << " y-up " << job.yUp << "\nout " << out << "\nscans";
+    for (const auto& n : names) settings << " " << n;
+    settings << "\nviewpoints " << res.viewpoints << "\n";
+    requireSameSettings("render-dataset", settings.str());
   }
+  for (const ScanJob& j : jobs) removeStaleTemporaries(j.dir);
+  barrier();
+  std::vector<std::pair<size_t, int>> left;  // job, viewpoint
+  for (size_t k = 0; k < jobs.size(); ++k)
+    for (int i : jobs[k].todo) left.emplace_back(k, i);
+  const size_t from = left.size() * size_t(rk.rank) / size_t(rk.size);
+  const size_t to = left.size() * size_t(rk.rank + 1) / size_t(rk.size);
+
+  Stopwatch clock;
+  ProgressBar bar("render " + std::to_string(res.viewpoints) + " viewpoints" +
+                      (rk.size > 1 ? " (" + std::to_string(rk.size) + " ranks)" : ""),
+                  res.viewpoints, progress && rk.rank == 0);
+  bar.update(res.skipped);
+  RankProgress shared;
+  std::exception_ptr failure;
+  try {
+    std::unique_ptr<Renderer> renderer;
+    if (from < to) renderer = createRenderer(job.backend);
+    size_t loaded = jobs.size();
+    for (size_t k = from; k < to; ++k) {
+      const ScanJob& j = jobs[left[k].first];
+      if (left[k].first != loaded) {
+        scene::LoadOptions lo;
+        lo.yUp = job.yUp;
+        renderer->setScene(scene::loadScene(j.scan.mesh, lo));
+        loaded = left[k].first;
+      }
+      res.views += size_t(renderViewpoint(*renderer, j.scan.graph->viewpoint(left[k].second), job, j.dir));
+      ++res.rendered;
+      shared.add(1);
+      if (rk.rank == 0) bar.update(res.skipped + size_t(shared.total()));
+    }
+    if (renderer) res.rendererDescription = renderer->description();
+  } catch (...) {
+    failure = std::current_exception();
+  }
+  agreeOnOutcome("render-dataset", failure);
+  shared.finish();
+  res.renderedByAll = size_t(shared.total());
+  bar.update(res.skipped + res.renderedByAll);
   bar.finish();
   res.seconds = clock.seconds();
-  if (renderer) res.rendererDescription = renderer->description();
   return res;
 }
 

@@ -65,7 +65,9 @@ struct PrecomputeOptions {
 
 struct PrecomputeResult {
   std::size_t viewpoints = 0;   ///< in the chosen scans
-  std::size_t computed = 0;     ///< by this run
+  std::size_t computed = 0;     ///< by this run (this rank)
+  std::size_t computedByAll = 0;  ///< by every rank of the job (rank 0; = computed for one process)
+  int ranks = 1;                ///< processes that shared the job (mpirun)
   std::size_t resumed = 0;      ///< found finished in the work log
   std::size_t droppedBytes = 0; ///< of a torn last record dropped from the work log
   int dim = 0;                  ///< feature dimension D
@@ -80,6 +82,11 @@ struct PrecomputeResult {
 
 /// `<out>.worklog`.
 std::string workLogPath(const std::string& out);
+/// The work log of rank `rank` of a sharded run (mpirun): rank 0's is workLogPath(out), rank
+/// r's `<out>.worklog.<r>`.
+std::string rankWorkLogPath(const std::string& out, int rank);
+/// The work logs there are for `out` (any run's rank count), rank 0's first.
+std::vector<std::string> existingWorkLogs(const std::string& out);
 /// `<out>.fingerprint`: written beside a finished store, the model's digest and every setting
 /// that shapes the features; a rerun reuses the store only when they are the same.
 std::string fingerprintPath(const std::string& out);

@@ -49,7 +49,9 @@ int renderViewpoint(renderer::Renderer& r, const navgraph::Viewpoint& vp, const 
 struct RenderDatasetResult {
   std::size_t scans = 0;
   std::size_t viewpoints = 0;  ///< in the chosen scans
-  std::size_t rendered = 0;    ///< by this run
+  std::size_t rendered = 0;    ///< by this run (this rank)
+  std::size_t renderedByAll = 0;  ///< by every rank of the job (rank 0; = rendered for one process)
+  int ranks = 1;               ///< processes that shared the job (mpirun)
   std::size_t skipped = 0;     ///< found done
   std::size_t views = 0;       ///< rendered by this run (renderViewpoint's count)
   double seconds = 0;          ///< wall time of the rendering
@@ -61,7 +63,8 @@ struct RenderDatasetResult {
 /// into <out>/<scan>/ (skyboxes: <out>/<scan>/matterport_skybox_images/), resuming: viewpoints
 /// whose files all exist are skipped. A progress bar on stderr when `progress`. Throws IoError
 /// naming a missing scans.txt, connectivity or mesh, InvalidArgument for no scans or one
-/// listed twice, before anything is rendered.
+/// listed twice, before anything is rendered. Under mpirun each rank renders an equal slice
+/// of the viewpoints left (core/ranks.h; settings checked equal on every rank first).
 RenderDatasetResult renderDataset(const std::string& dataset, const std::vector<std::string>& scans,
                                   const std::string& out, const RenderJob& job, bool progress = true);
 

@@ -1,0 +1,195 @@
+#include "justask/core/ranks.h"
+
+#include <cstdlib>
+#include <sstream>
+
+#include "justask/core/error.h"
+
+#ifdef JUSTASK_HAVE_MPI
+// The C API only (Open MPI and MPICH would pull in their deprecated C++ bindings).
+#define OMPI_SKIP_MPICXX 1
+#define MPICH_SKIP_MPICXX 1
+#include <mpi.h>
+#endif
+
+namespace justask {
+
+namespace {
+
+RankInfo g_ranks;
+bool g_started = false;  // initRanks called MPI_Init
+
+bool launchedAsOneOfMany() {
+  for (const char* var : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE", "PMI_RANK", "MPI_LOCALNRANKS"}) {
+    if (const char* v = std::getenv(var); v && *v) return true;
+  }
+  return false;
+}
+
+#ifdef JUSTASK_HAVE_MPI
+constexpr int kProgressTag = 7301;
+#endif
+
+// The first line where a and b differ, for messages.
+std::pair<std::string, std::string> firstDifference(const std::string& a, const std::string& b) {
+  std::istringstream sa(a), sb(b);
+  std::string la, lb;
+  for (;;) {
+    const bool ga = bool(std::getline(sa, la)), gb = bool(std::getline(sb, lb));
+    if (!ga) la = "(nothing)";
+    if (!gb) lb = "(nothing)";
+    if (la != lb || (!ga && !gb)) return {la, lb};
+  }
+}
+
+}  // namespace
+
+const RankInfo& ranks() { return g_ranks; }
+
+bool mpiBuilt() {
+#ifdef JUSTASK_HAVE_MPI
+  return true;
+#else
+  return false;
+#endif
+}
+
+void initRanks(int* argc, char*** argv) {
+  if (g_started || !launchedAsOneOfMany()) return;
+#ifdef JUSTASK_HAVE_MPI
+  int provided = 0;
+  MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
+  g_started = true;
+  MPI_Comm_rank(MPI_COMM_WORLD, &g_ranks.rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &g_ranks.size);
+#else
+  (void)argc;
+  (void)argv;
+  throw Error("started by an MPI launcher, but this justask was built without MPI (install libopenmpi-dev and rebuild)");
+#endif
+}
+
+void finalizeRanks() {
+#ifdef JUSTASK_HAVE_MPI
+  if (g_started) MPI_Finalize();
+#endif
+  g_started = false;
+  g_ranks = RankInfo{};
+}
+
+void barrier() {
+#ifdef JUSTASK_HAVE_MPI
+  if (g_ranks.size > 1) MPI_Barrier(MPI_COMM_WORLD);
+#endif
+}
+
+std::vector<std::string> allGather(const std::string& mine) {
+  if (g_ranks.size == 1) return {mine};
+#ifdef JUSTASK_HAVE_MPI
+  const int n = g_ranks.size;
+  const int len = int(mine.size());
+  std::vector<int> lens(static_cast<size_t>(n)), offsets(static_cast<size_t>(n));
+  MPI_Allgather(&len, 1, MPI_INT, lens.data(), 1, MPI_INT, MPI_COMM_WORLD);
+  int total = 0;
+  for (int r = 0; r < n; ++r) {
+    offsets[size_t(r)] = total;
+    total += lens[size_t(r)];
+  }
+  std::string all(size_t(total), '\0');
+  MPI_Allgatherv(mine.data(), len, MPI_CHAR, all.data(), lens.data(), offsets.data(), MPI_CHAR, MPI_COMM_WORLD);
+  std::vector<std::string> out;
+  for (int r = 0; r < n; ++r) out.push_back(all.substr(size_t(offsets[size_t(r)]), size_t(lens[size_t(r)])));
+  return out;
+#else
+  return {mine};
+#endif
+}
+
+void requireSameSettings(const std::string& job, const std::string& text) {
+  const std::vector<std::string> all = allGather(text);
+  for (size_t r = 1; r < all.size(); ++r) {
+    if (all[r] == all[0]) continue;
+    const auto [here, there] = firstDifference(all[r], all[0]);
+    throw RanksError(job + ": rank " + std::to_string(r) + " disagrees with rank 0 on its settings: '" + here +
+                          "' against '" + there + "'");
+  }
+}
+
+void agreeOnOutcome(const std::string& job, std::exception_ptr failure) {
+  if (g_ranks.size == 1) {
+    if (failure) std::rethrow_exception(failure);
+    return;
+  }
+  std::string error;
+  if (failure) {
+    try {
+      std::rethrow_exception(failure);
+    } catch (const std::exception& e) {
+      error = e.what();
+    } catch (...) {
+      error = "an unknown exception";
+    }
+    if (error.empty()) error = "failed";
+  }
+  const std::vector<std::string> all = allGather(error);
+  std::string msg;
+  for (size_t r = 0; r < all.size(); ++r) {
+    if (all[r].empty()) continue;
+    if (!msg.empty()) msg += "\n";
+    msg += job + ": rank " + std::to_string(r) + " failed: " + all[r];
+  }
+  if (!msg.empty()) throw RanksError(msg);
+}
+
+RankProgress::~RankProgress() = default;
+
+void RankProgress::add(std::int64_t n) {
+  own_ += n;
+#ifdef JUSTASK_HAVE_MPI
+  if (g_ranks.size > 1 && g_ranks.rank != 0) {
+    long long v = n;
+    MPI_Send(&v, 1, MPI_LONG_LONG, 0, kProgressTag, MPI_COMM_WORLD);
+    ++sent_;
+  }
+#endif
+}
+
+std::int64_t RankProgress::total() {
+#ifdef JUSTASK_HAVE_MPI
+  if (g_ranks.size > 1 && g_ranks.rank == 0 && !finished_) {
+    for (;;) {
+      int flag = 0;
+      MPI_Status st;
+      MPI_Iprobe(MPI_ANY_SOURCE, kProgressTag, MPI_COMM_WORLD, &flag, &st);
+      if (!flag) break;
+      long long v = 0;
+      MPI_Recv(&v, 1, MPI_LONG_LONG, st.MPI_SOURCE, kProgressTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      others_ += v;
+      ++received_;
+    }
+  }
+#endif
+  return own_ + others_;
+}
+
+void RankProgress::finish() {
+  if (finished_) return;
+#ifdef JUSTASK_HAVE_MPI
+  if (g_ranks.size > 1) {
+    long long sent = sent_, all = 0;
+    MPI_Reduce(&sent, &all, 1, MPI_LONG_LONG, MPI_SUM, 0, MPI_COMM_WORLD);
+    if (g_ranks.rank == 0) {
+      (void)total();
+      while (received_ < all) {
+        long long v = 0;
+        MPI_Recv(&v, 1, MPI_LONG_LONG, MPI_ANY_SOURCE, kProgressTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        others_ += v;
+        ++received_;
+      }
+    }
+  }
+#endif
+  finished_ = true;
+}
+
+}  // namespace justask
