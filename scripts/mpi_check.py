@@ -13,6 +13,7 @@ message naming the rank and the setting; a rank that fails is named in the error
 
 import argparse
 import filecmp
+import json
 import os
 import shutil
 import signal
@@ -190,6 +191,54 @@ def main():
         if p.returncode != 1 or "render-dataset: rank 1 failed" not in p.stderr or last not in p.stderr:
             fail("render-dataset: a failing rank: exit %d\n%s" % (p.returncode, p.stderr))
         log("render-dataset: the failing rank named: %s" % justask_line(p.stderr)[:200])
+
+        # 5. Data-parallel training: 2 ranks with 4 rows each train as one process with 8 (the
+        # same imitation loss at every iteration up to float summation order); resumed with
+        # another rank count; disagreeing ranks and a batch that does not split stopped.
+        vocab = os.path.join(work, "vocab.txt")
+        run([j, "vocab", "--tasks", os.path.join(ds, "tasks", "R2R_train.json"), "--min-count", "1", "--out", vocab])
+        cfg = os.path.join(work, "train.json")
+        with open(cfg, "w") as f:  # no dropout, no sampling: the runs are deterministic
+            f.write('{"model": {"dropout": 0, "feature_dropout": 0}, "reinforce": false}\n')
+        base = [j, "agent", "train", "--graphs", os.path.join(ds, "connectivity"), "--vocab", vocab, "--features",
+                os.path.join(work, "one.h5"), "--train", os.path.join(ds, "tasks", "R2R_train.json"), "--threads", "1",
+                "--hidden", "32", "--quiet", "--config", cfg]
+        train = base + ["--batch", "8"]
+        runs = {}
+        for name, cmd in (("one", train + ["--iterations", "12"]),
+                          ("two", mpirun(2, *(train + ["--iterations", "12"]))),
+                          ("resumed", mpirun(2, *(train + ["--iterations", "6"])))):
+            out = os.path.join(work, "train_" + name)
+            run(cmd + ["--out", out])
+            runs[name] = out
+        run(train + ["--iterations", "12", "--resume", "--out", runs["resumed"]])  # 6 more by one process
+        curves = {}
+        for name, out in runs.items():
+            with open(os.path.join(out, "log.jsonl")) as f:
+                curves[name] = [json.loads(line)["ml_loss"] for line in f]
+        worst = 0.0
+        for name in ("two", "resumed"):
+            if len(curves[name]) != 12:
+                fail("agent train (%s): %d log lines, expected 12" % (name, len(curves[name])))
+            for k, (x, y) in enumerate(zip(curves["one"], curves[name])):
+                rel = abs(x - y) / max(abs(x), 1e-12)
+                worst = max(worst, rel)
+                if rel > 1e-4:
+                    fail("agent train (%s): iteration %d loss %.9g against one process's %.9g" % (name, k + 1, y, x))
+        log("agent train: 2 ranks x batch 4 = 1 process x batch 8 over 12 iterations, and 6 + 6 resumed with "
+            "1 rank (worst relative loss difference %.1e, tolerance 1e-4)" % worst)
+        if not os.path.exists(os.path.join(runs["two"], "best.pt")):
+            fail("agent train: rank 0 wrote no best.pt")
+        p = run(mpirun([train + ["--iterations", "2", "--out", os.path.join(work, "tx")],
+                        base + ["--batch", "4", "--iterations", "2", "--out", os.path.join(work, "tx")]]),
+                expect=None)
+        if p.returncode == 0 or "agent train: rank 1 disagrees with rank 0" not in p.stderr:
+            fail("agent train: disagreeing ranks: exit %d\n%s" % (p.returncode, p.stderr))
+        p = run(mpirun(2, *(base + ["--batch", "7", "--iterations", "2", "--out", os.path.join(work, "ty")])),
+                expect=None)
+        if p.returncode == 0 or "multiple of the ranks" not in p.stderr:
+            fail("agent train: a batch of 7 over 2 ranks: exit %d\n%s" % (p.returncode, p.stderr))
+        log("agent train: disagreeing ranks and a batch of 7 over 2 ranks stopped: %s" % justask_line(p.stderr))
 
         if a.bench:
             bench(j, work)

@@ -1,5 +1,6 @@
 #include "justask/core/ranks.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <sstream>
 
@@ -80,6 +81,41 @@ void finalizeRanks() {
 void barrier() {
 #ifdef JUSTASK_HAVE_MPI
   if (g_ranks.size > 1) MPI_Barrier(MPI_COMM_WORLD);
+#endif
+}
+
+#ifdef JUSTASK_HAVE_MPI
+namespace {
+// MPI counts are ints: large buffers go in pieces.
+constexpr std::size_t kPiece = std::size_t(1) << 28;
+}  // namespace
+#endif
+
+#ifdef JUSTASK_HAVE_MPI
+namespace {
+template <typename T>
+void sumOverRanks(T* data, std::size_t n, MPI_Datatype type) {
+  if (g_ranks.size == 1) return;
+  for (std::size_t at = 0; at < n; at += kPiece)
+    MPI_Allreduce(MPI_IN_PLACE, data + at, int(std::min(kPiece, n - at)), type, MPI_SUM, MPI_COMM_WORLD);
+}
+}  // namespace
+void allReduceSum(float* data, std::size_t n) { sumOverRanks(data, n, MPI_FLOAT); }
+void allReduceSum(double* data, std::size_t n) { sumOverRanks(data, n, MPI_DOUBLE); }
+#else
+void allReduceSum(float*, std::size_t) {}
+void allReduceSum(double*, std::size_t) {}
+#endif
+
+void broadcastBytes(void* data, std::size_t bytes) {
+#ifdef JUSTASK_HAVE_MPI
+  if (g_ranks.size == 1) return;
+  auto* p = static_cast<char*>(data);
+  for (std::size_t at = 0; at < bytes; at += kPiece)
+    MPI_Bcast(p + at, int(std::min(kPiece, bytes - at)), MPI_CHAR, 0, MPI_COMM_WORLD);
+#else
+  (void)data;
+  (void)bytes;
 #endif
 }
 

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "justask/core/ranks.h"
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
 #include "justask/core/json_util.h"
@@ -70,14 +71,18 @@ TrainSummary runAgentTraining(const World& w, TrainConfig config, const AgentTra
   data.world.features.requireScans(data.train);
   data.world.features.requireScans(data.val);
   const WorldOptions& o = w.options;
-  std::printf("training %s agent: %zu episodes, features %s (D=%d), %d iterations of batch %d -> %s\n",
-              policyName(config.policy).c_str(), data.train.size(),
-              !o.pixels.empty() ? (config.fineTuneCnn ? "end to end, CNN fine-tuned" : "end to end, CNN frozen")
-              : o.features.empty() ? "blind" : o.features.c_str(),
-              config.model.featureSize, config.iterations, config.batchSize, run.out.c_str());
+  const bool speaks = ranks().rank == 0;  // mpirun: rank 0 speaks for the job
+  if (speaks)
+    std::printf("training %s agent: %zu episodes, features %s (D=%d), %d iterations of batch %d%s -> %s\n",
+                policyName(config.policy).c_str(), data.train.size(),
+                !o.pixels.empty() ? (config.fineTuneCnn ? "end to end, CNN fine-tuned" : "end to end, CNN frozen")
+                : o.features.empty() ? "blind" : o.features.c_str(),
+                config.model.featureSize, config.iterations, config.batchSize,
+                ranks().size > 1 ? (" over " + std::to_string(ranks().size) + " ranks").c_str() : "", run.out.c_str());
   const auto s = trainAgent(config, data, run.out, run.resume, run.init, run.progress);
-  std::printf("trained %d iterations in %.1f s; best val SR %.3f at iteration %d; agent: %s\n", s.iterations,
-              s.seconds, s.bestSuccess, s.bestIteration, joinPath(run.out, "best.pt").c_str());
+  if (speaks)
+    std::printf("trained %d iterations in %.1f s; best val SR %.3f at iteration %d; agent: %s\n", s.iterations,
+                s.seconds, s.bestSuccess, s.bestIteration, joinPath(run.out, "best.pt").c_str());
   return s;
 }
 

@@ -5,11 +5,13 @@
 #include "run_state.h"
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <sstream>
 
 #if defined(__GLIBC__)
@@ -24,6 +26,7 @@
 #include "justask/core/file_util.h"
 #include "justask/core/json_util.h"
 #include "justask/core/progress.h"
+#include "justask/core/ranks.h"
 #include "justask/core/timer.h"
 
 namespace justask::train {
@@ -166,6 +169,54 @@ namespace {
 const char* kCsvColumns[] = {"iteration", "ml_loss", "policy_loss", "critic_loss", "entropy", "mean_reward",
                              "train_questions", "seconds", "val_sr", "val_spl", "val_ne", "val_questions"};
 
+// Data parallel (mpirun, docs/SCALING.md): every rank's gradients of its slice of the batch,
+// averaged in one sum over the ranks, so that N ranks with B/N rows each step as one process
+// with B rows (each rank's loss is its slice's mean). A parameter without a gradient on a
+// rank counts as zeros there. One process: nothing.
+void averageGradients(torch::optim::Optimizer& optim) {
+  const int n = ranks().size;
+  if (n == 1) return;
+  std::vector<torch::Tensor> params;
+  size_t total = 0;
+  for (auto& g : optim.param_groups())
+    for (auto& p : g.params()) {
+      params.push_back(p);
+      total += size_t(p.numel());
+    }
+  std::vector<float> flat(total, 0.0f);
+  size_t at = 0;
+  for (auto& p : params) {
+    if (p.grad().defined()) {
+      const torch::Tensor g = p.grad().to(torch::kFloat).contiguous();
+      std::memcpy(flat.data() + at, g.data_ptr<float>(), size_t(p.numel()) * sizeof(float));
+    }
+    at += size_t(p.numel());
+  }
+  allReduceSum(flat.data(), total);
+  at = 0;
+  for (auto& p : params) {
+    torch::Tensor mean = torch::from_blob(flat.data() + at, p.sizes(), torch::kFloat).div(double(n)).to(p.dtype());
+    if (p.grad().defined()) p.mutable_grad().copy_(mean);
+    else p.mutable_grad() = mean.clone();
+    at += size_t(p.numel());
+  }
+}
+
+// Rank 0's parameters and buffers on every rank (a fresh model, or one restored from the
+// checkpoint: every rank starts from the same weights).
+void broadcastModule(torch::nn::Module& m) {
+  if (ranks().size == 1) return;
+  torch::NoGradGuard g;
+  auto share = [](torch::Tensor t) {
+    if (!t.defined() || t.numel() == 0) return;
+    torch::Tensor c = t.contiguous();
+    broadcastBytes(c.data_ptr(), size_t(c.numel()) * c.element_size());
+    if (!c.is_same(t)) t.copy_(c);
+  };
+  for (auto& p : m.parameters()) share(p);
+  for (auto& b : m.buffers()) share(b);
+}
+
 }  // namespace
 
 IterationResult trainIteration(agent::EnvDropModel& model, torch::optim::Optimizer& optim, const TrainConfig& config,
@@ -191,6 +242,7 @@ IterationResult trainIteration(agent::EnvDropModel& model, torch::optim::Optimiz
   }
   loss.backward();
   encoderBackward.run();
+  averageGradients(optim);  // mpirun: the whole batch's gradient on every rank
   torch::nn::utils::clip_grad_norm_(model->parameters(), config.gradClip);
   if (config.fineTuneCnn && world.pixels) torch::nn::utils::clip_grad_norm_(world.pixels->cnn()->parameters(), config.gradClip);
   optim.step();
@@ -211,8 +263,12 @@ void setUpTrainingProcess(const TrainConfig& config) {
 TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, const std::string& outDir, bool resume,
                         const std::string& init, bool progress) {
   if (data.train.empty()) throw InvalidArgument("training: no training episodes");
+  // mpirun (docs/SCALING.md): each rank trains on its slice of every batch and the gradients
+  // are averaged; rank 0 alone validates and writes the run folder.
+  const RankInfo& rk = ranks();
+  const bool writer = rk.rank == 0;
   fs::create_directories(outDir);
-  removeStaleTemporaries(outDir);  // a killed run's
+  if (writer) removeStaleTemporaries(outDir);  // a killed run's
   const std::string ckptPath = joinPath(outDir, "checkpoint.pt");
   const std::string logPath = joinPath(outDir, "log.jsonl");
   const std::string csvPath = joinPath(outDir, "log.csv");
@@ -239,6 +295,13 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
     config.iterations = configIn.iterations;  // the caller decides where the resumed run ends
     config.maxMinutes = configIn.maxMinutes;
   }
+
+  if (configIn.batchSize % rk.size != 0)
+    throw InvalidArgument("training: a batch of " + std::to_string(configIn.batchSize) + " cannot be split over " +
+                          std::to_string(rk.size) + " ranks: make --batch a multiple of the ranks");
+  requireSameSettings("agent train", config.toJson().dump() + "\nout " + outDir + "\nresume " + std::to_string(resume) +
+                                         "\ninit " + init + "\ntrain episodes " + std::to_string(data.train.size()) +
+                                         "\nval episodes " + std::to_string(data.val.size()) + "\n");
 
   torch::manual_seed(config.seed);
   setUpTrainingProcess(config);
@@ -278,8 +341,10 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
 
   if (resume) {
     restoreCheckpoint(ckptPath, "model", saved, optim);
-    truncateLog(logPath, startIter, false);
-    truncateLog(csvPath, startIter, true);
+    if (writer) {
+      truncateLog(logPath, startIter, false);
+      truncateLog(csvPath, startIter, true);
+    }
   } else {
     if (!init.empty()) {
       auto loaded = agent::loadAgent(init);
@@ -291,16 +356,28 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
       auto src = loaded.model->named_parameters();
       for (auto& p : model->named_parameters()) p.value().copy_(src[p.key()]);
     }
-    writeFileAtomic(joinPath(outDir, "config.json"), config.toJson().dump(2) + "\n");
-    writeFileAtomic(logPath, "");
-    std::string header;
-    for (const char* c : kCsvColumns) header += std::string(header.empty() ? "" : ",") + c;
-    writeFileAtomic(csvPath, header + "\n");
+    if (writer) {
+      writeFileAtomic(joinPath(outDir, "config.json"), config.toJson().dump(2) + "\n");
+      writeFileAtomic(logPath, "");
+      std::string header;
+      for (const char* c : kCsvColumns) header += std::string(header.empty() ? "" : ",") + c;
+      writeFileAtomic(csvPath, header + "\n");
+    }
+  }
+  broadcastModule(saved);
+  if (rk.rank > 0) {  // other dropout masks and samples than rank 0's rows
+    torch::manual_seed(config.seed + uint64_t(rk.rank));
+    rng.seed(config.seed + 0x9E3779B97F4A7C15ull * uint64_t(rk.rank));
   }
 
-  AppendLog log(logPath), csv(csvPath);
+  std::optional<AppendLog> log, csv;
+  if (writer) {
+    log.emplace(logPath);
+    csv.emplace(csvPath);
+  }
 
   auto saveCheckpoint = [&](int iteration, double seconds) {
+    if (!writer) return;
     writeCheckpoint(ckptPath, "model", saved, optim,
                     {{"config", config.toJson()}, {"iteration", iteration}, {"rng", rngState(rng)},
                      {"best_sr", bestSr}, {"best_iteration", bestIter}, {"seconds", seconds}});
@@ -317,27 +394,48 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
 
   TrainSummary summary;
   Stopwatch clock;
-  ProgressBar bar("train " + policyName(config.policy), size_t(config.iterations), progress);
+  ProgressBar bar("train " + policyName(config.policy) + (rk.size > 1 ? " (" + std::to_string(rk.size) + " ranks)" : ""),
+                  size_t(config.iterations), progress && writer);
   bar.resumeAt(size_t(startIter));
   std::vector<size_t> perm;
   int64_t permEpoch = -1;
   model->train();
   int iter = startIter;
   for (; iter < config.iterations; ++iter) {
-    if (config.maxMinutes > 0 && clock.seconds() > config.maxMinutes * 60) break;
-    const auto batch = batchOf(data.train, config.seed, iter, config.batchSize, perm, permEpoch);
-    const auto step = trainIteration(model, optim, config, data.world, batch, rng);
-    const RolloutResult& t = step.teacher;
-    const RolloutResult& s = step.sample;
+    if (config.maxMinutes > 0) {  // rank 0's clock decides for every rank
+      char stop = clock.seconds() > config.maxMinutes * 60 ? 1 : 0;
+      broadcastBytes(&stop, 1);
+      if (stop) break;
+    }
+    auto batch = batchOf(data.train, config.seed, iter, config.batchSize, perm, permEpoch);
+    if (rk.size > 1) {  // this rank's slice of the batch
+      const size_t per = batch.size() / size_t(rk.size);
+      batch = std::vector<const agent::EnvEpisode*>(batch.begin() + std::ptrdiff_t(per * size_t(rk.rank)),
+                                                    batch.begin() + std::ptrdiff_t(per * size_t(rk.rank + 1)));
+    }
+    auto step = trainIteration(model, optim, config, data.world, batch, rng);
+    RolloutResult& t = step.teacher;
+    RolloutResult& s = step.sample;
+    if (rk.size > 1) {  // the whole batch's figures: means of the ranks' means, questions summed
+      double v[6] = {t.mlLoss, s.policyLoss, s.criticLoss, s.entropy, s.meanReward, double(s.questions)};
+      allReduceSum(v, 6);
+      t.mlLoss = v[0] / rk.size;
+      s.policyLoss = v[1] / rk.size;
+      s.criticLoss = v[2] / rk.size;
+      s.entropy = v[3] / rk.size;
+      s.meanReward = v[4] / rk.size;
+      s.questions = int(v[5]);
+    }
+    const double rows = double(batch.size()) * rk.size;  // the whole batch
 
     const int done = iter + 1;
     json line = {{"iteration", done},          {"ml_loss", t.mlLoss},         {"policy_loss", s.policyLoss},
                  {"critic_loss", s.criticLoss}, {"entropy", s.entropy},       {"mean_reward", s.meanReward},
-                 {"train_questions", double(s.questions) / double(batch.size())},
+                 {"train_questions", double(s.questions) / rows},
                  {"seconds", elapsedBefore + clock.seconds()}};
     std::string valCsv = ",,,";
     const bool evalNow = done % config.evalEvery == 0 || done == config.iterations;
-    if (evalNow && data.valTasks && !valEps.empty()) {
+    if (evalNow && writer && data.valTasks && !valEps.empty()) {
       const auto r = evaluateAgent(model, data.world, valEps, *data.valTasks, valOpt);
       summary.lastVal = r.summary;
       line["val_sr"] = r.summary.successRate;
@@ -354,17 +452,21 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
         saveCnn("best_cnn", "fine-tuned with the agent of best.pt (iteration " + std::to_string(done) + ")");
       }
     }
-    log.appendLine(line.dump());
+    if (writer) log->appendLine(line.dump());
     std::ostringstream row;
     row << done << "," << t.mlLoss << "," << s.policyLoss << "," << s.criticLoss << "," << s.entropy << ","
-        << s.meanReward << "," << double(s.questions) / double(batch.size()) << "," << elapsedBefore + clock.seconds()
+        << s.meanReward << "," << double(s.questions) / rows << "," << elapsedBefore + clock.seconds()
         << "," << valCsv;
-    csv.appendLine(row.str());
+    if (writer) csv->appendLine(row.str());
     if (evalNow) saveCheckpoint(done, elapsedBefore + clock.seconds());
     bar.update(size_t(done));
   }
   bar.finish();
   saveCheckpoint(iter, elapsedBefore + clock.seconds());
+  if (!writer) {
+    summary.iterations = iter;
+    return summary;
+  }
   agent::saveAgent(joinPath(outDir, "last.pt"), model, agentMeta(iter, nullptr));
   saveCnn("last_cnn", "fine-tuned with the agent of last.pt (iteration " + std::to_string(iter) + ")");
   if (bestSr < 0) {

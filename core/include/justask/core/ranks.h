@@ -4,6 +4,7 @@
 // render-dataset) split their work by rank(); everything here is a no-op for one process, so
 // the library behaves the same without MPI.
 
+#include <cstddef>
 #include <cstdint>
 #include <exception>
 #include <string>
@@ -40,6 +41,13 @@ void finalizeRanks();
 
 /// Waits for every rank. Collective.
 void barrier();
+
+/// Sums `n` values over the ranks, in place on every rank (float summation in MPI's order).
+/// Collective.
+void allReduceSum(float* data, std::size_t n);
+void allReduceSum(double* data, std::size_t n);
+/// Rank 0's `bytes` bytes at `data` to every rank. Collective.
+void broadcastBytes(void* data, std::size_t bytes);
 
 /// Every rank's `mine`, in rank order ({mine} for one process). Collective.
 std::vector<std::string> allGather(const std::string& mine);
