@@ -203,7 +203,8 @@ def main():
         base = [j, "agent", "train", "--graphs", os.path.join(ds, "connectivity"), "--vocab", vocab, "--features",
                 os.path.join(work, "one.h5"), "--train", os.path.join(ds, "tasks", "R2R_train.json"), "--threads", "1",
                 "--hidden", "32", "--quiet", "--config", cfg]
-        train = base + ["--batch", "8"]
+        val = ["--val", os.path.join(ds, "tasks", "R2R_val_seen.json"), "--eval-every", "4", "--eval-episodes", "8"]
+        train = base + ["--batch", "8"] + val
         runs = {}
         for name, cmd in (("one", train + ["--iterations", "12"]),
                           ("two", mpirun(2, *(train + ["--iterations", "12"]))),
@@ -225,6 +226,18 @@ def main():
                 worst = max(worst, rel)
                 if rel > 1e-4:
                     fail("agent train (%s): iteration %d loss %.9g against one process's %.9g" % (name, k + 1, y, x))
+        # Validation shared by the ranks: the same navigation error as one process's (the greedy
+        # argmax of weights equal to float precision; 1 mm of slack).
+        vals = {}
+        for name in ("one", "two"):
+            with open(os.path.join(runs[name], "log.jsonl")) as f:
+                vals[name] = [(l["iteration"], round(l["val_ne"], 4)) for l in map(json.loads, f) if "val_ne" in l]
+        if [i for i, _ in vals["one"]] != [4, 8, 12] or [i for i, _ in vals["two"]] != [4, 8, 12]:
+            fail("agent train: validation at %s / %s, expected iterations 4, 8, 12" % (vals["one"], vals["two"]))
+        if any(abs(a[1] - b[1]) > 1e-3 for a, b in zip(vals["one"], vals["two"])):
+            fail("agent train: validation over 2 ranks %s against one process's %s" % (vals["two"], vals["one"]))
+        log("agent train: validation over 2 ranks NE %s m, one process %s m"
+            % ([v for _, v in vals["two"]], [v for _, v in vals["one"]]))
         log("agent train: 2 ranks x batch 4 = 1 process x batch 8 over 12 iterations, and 6 + 6 resumed with "
             "1 rank (worst relative loss difference %.1e, tolerance 1e-4)" % worst)
         if not os.path.exists(os.path.join(runs["two"], "best.pt")):
@@ -264,6 +277,22 @@ def bench(j, work):
             n = int(p.stdout.split(" viewpoints")[0].split()[-1])
             log("bench %-15s %d rank(s): %4d viewpoints in %6.1f s = %6.1f viewpoints/s (mpirun start included)"
                 % (name, ranks, n, secs, n / secs))
+    # Training: batch 32 of EnvDrop's 512 hidden on the features above; one rank with 2 threads
+    # against 2 ranks with one each (median seconds per iteration after 5 warm-up iterations).
+    vocab = os.path.join(work, "bench_vocab.txt")
+    run([j, "vocab", "--tasks", os.path.join(ds, "tasks", "R2R_train.json"), "--min-count", "1", "--out", vocab])
+    train = ["agent", "train", "--graphs", os.path.join(ds, "connectivity"), "--vocab", vocab, "--features",
+             os.path.join(work, "bench_features_1.h5"), "--train", os.path.join(ds, "tasks", "R2R_train.json"),
+             "--batch", "32", "--iterations", "25", "--quiet"]
+    for ranks in (1, 2):
+        out = os.path.join(work, "bench_train_%d" % ranks)
+        cmd = [j] + train + ["--threads", str(2 // ranks), "--out", out]
+        run(mpirun(ranks, *cmd) if ranks > 1 else cmd)
+        with open(os.path.join(out, "log.jsonl")) as f:
+            t = [json.loads(line)["seconds"] for line in f]
+        steps = sorted(b - a for a, b in zip(t[5:], t[6:]))
+        log("bench agent train     %d rank(s): batch 32, median %.3f s/iteration (%d thread(s) per rank)"
+            % (ranks, steps[len(steps) // 2], 2 // ranks))
 
 
 if __name__ == "__main__":

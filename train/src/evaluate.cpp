@@ -1,8 +1,11 @@
 #include "justask/train/evaluate.h"
 
 #include <algorithm>
+#include <map>
 
 #include "justask/core/error.h"
+#include "justask/core/ranks.h"
+#include "justask/tasks/trajectory.h"
 
 namespace justask::train {
 
@@ -29,6 +32,35 @@ EvalResult evaluateAgent(agent::EnvDropModel& model, const AgentWorld& world,
     for (auto& t : res.trajectories) r.trajectories.push_back(std::move(t));
   }
   if (wasTraining) model->train();
+  tasks::Evaluator ev(*world.graphs, tasks);
+  r.scores = ev.scoreAll(r.trajectories, /*requireAll=*/false);
+  r.summary = tasks::Evaluator::summarize(r.scores);
+  return r;
+}
+
+EvalResult evaluateAgentSharded(agent::EnvDropModel& model, const AgentWorld& world,
+                                const std::vector<agent::EnvEpisode>& episodes, const tasks::TaskSet& tasks,
+                                const EvalOptions& e) {
+  const RankInfo& rk = ranks();
+  if (rk.size == 1) return evaluateAgent(model, world, episodes, tasks, e);
+  const size_t per = size_t(std::max(1, e.batchSize));
+  std::vector<agent::EnvEpisode> mine;
+  for (size_t b = 0, k = 0; b < episodes.size(); b += per, ++k) {
+    if (int(k % size_t(rk.size)) != rk.rank) continue;
+    for (size_t i = b; i < std::min(episodes.size(), b + per); ++i) mine.push_back(episodes[i]);
+  }
+  EvalOptions eo = e;
+  eo.seed = e.seed + uint64_t(rk.rank);
+  const EvalResult part = evaluateAgent(model, world, mine, tasks, eo);
+  std::map<std::string, tasks::Trajectory> byId;
+  for (const std::string& text : allGather(tasks::trajectoriesToJson(part.trajectories)))
+    for (auto& t : tasks::parseTrajectories(text, "a rank's validation trajectories")) byId[t.instrId] = std::move(t);
+  EvalResult r;
+  for (const auto& ep : episodes) {
+    const auto it = byId.find(ep.instrId);
+    if (it == byId.end()) throw Error("validation over ranks: no rank ran episode " + ep.instrId);
+    r.trajectories.push_back(it->second);
+  }
   tasks::Evaluator ev(*world.graphs, tasks);
   r.scores = ev.scoreAll(r.trajectories, /*requireAll=*/false);
   r.summary = tasks::Evaluator::summarize(r.scores);

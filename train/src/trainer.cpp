@@ -435,8 +435,9 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
                  {"seconds", elapsedBefore + clock.seconds()}};
     std::string valCsv = ",,,";
     const bool evalNow = done % config.evalEvery == 0 || done == config.iterations;
-    if (evalNow && writer && data.valTasks && !valEps.empty()) {
-      const auto r = evaluateAgent(model, data.world, valEps, *data.valTasks, valOpt);
+    if (evalNow && data.valTasks && !valEps.empty()) {
+      // mpirun: the validation batches shared by the ranks, every rank with the same summary.
+      const auto r = evaluateAgentSharded(model, data.world, valEps, *data.valTasks, valOpt);
       summary.lastVal = r.summary;
       line["val_sr"] = r.summary.successRate;
       line["val_spl"] = r.summary.spl;
@@ -448,8 +449,10 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
       if (r.summary.successRate > bestSr) {
         bestSr = r.summary.successRate;
         bestIter = done;
-        agent::saveAgent(joinPath(outDir, "best.pt"), model, agentMeta(done, &r.summary));
-        saveCnn("best_cnn", "fine-tuned with the agent of best.pt (iteration " + std::to_string(done) + ")");
+        if (writer) {
+          agent::saveAgent(joinPath(outDir, "best.pt"), model, agentMeta(done, &r.summary));
+          saveCnn("best_cnn", "fine-tuned with the agent of best.pt (iteration " + std::to_string(done) + ")");
+        }
       }
     }
     if (writer) log->appendLine(line.dump());

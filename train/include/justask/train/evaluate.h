@@ -32,6 +32,15 @@ EvalResult evaluateAgent(agent::EnvDropModel& model, const AgentWorld& world,
                          const std::vector<agent::EnvEpisode>& episodes, const tasks::TaskSet& tasks,
                          const EvalOptions& options);
 
+/// evaluateAgent with the episodes' batches shared by the ranks of an mpirun job (core/ranks.h):
+/// rank r runs batches r, r + N, ...; every rank then holds every trajectory (in episode
+/// order) and the same scores and summary. One process: evaluateAgent itself. Each rank draws
+/// its own random stream (seed + rank) for noise and epsilon, so a noisy evaluation over N
+/// ranks is another draw than one process's; a greedy one is the same.
+EvalResult evaluateAgentSharded(agent::EnvDropModel& model, const AgentWorld& world,
+                                const std::vector<agent::EnvEpisode>& episodes, const tasks::TaskSet& tasks,
+                                const EvalOptions& options);
+
 /// The run as an interaction log (one record per episode, with whether it reached the goal),
 /// e.g. an ASA agent exploring T_a with the oracle: the input of `tasks augment`.
 std::vector<tasks::InteractionRecord> interactionLog(const EvalResult& result, const tasks::TaskSet& tasks,
