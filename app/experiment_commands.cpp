@@ -5,6 +5,7 @@
 
 #include "agent_setup.h"
 #include "commands.h"
+#include "justask/core/ranks.h"
 #include "justask/core/file_util.h"
 #include "justask/train/report.h"
 #include "justask/train/runs.h"
@@ -41,6 +42,7 @@ void printRows(const nlohmann::json& j) {
 }
 
 void finish(const train::ExperimentResult& r, const ExperimentOptions& o, const std::string& command) {
+  if (ranks().rank != 0) return;  // mpirun: the runs were spread over the ranks; rank 0 reports
   train::writeExperimentResults(r.results, o.out, o.tasks, r.agents, command);
   printRows(r.results);
   std::printf("results: %s\n", o.out.c_str());

@@ -85,6 +85,25 @@ def justask_line(text):
     return next((l for l in text.splitlines() if l.startswith("justask:")), text.strip()[:200])
 
 
+def strip_seconds(v):
+    """A JSON value without its wall-time fields."""
+    if isinstance(v, dict):
+        return {k: strip_seconds(x) for k, x in v.items() if "seconds" not in k and k not in ("command", "agents")}
+    if isinstance(v, list):
+        return [strip_seconds(x) for x in v]
+    return v
+
+
+def same_csv_but_seconds(a, b):
+    """Two training log.csv files equal except their seconds column."""
+    with open(a) as fa, open(b) as fb:
+        ra, rb = [l.rstrip("\n").split(",") for l in fa], [l.rstrip("\n").split(",") for l in fb]
+    if len(ra) != len(rb) or not ra:
+        return False
+    col = ra[0].index("seconds")
+    return all(x[:col] + x[col + 1:] == y[:col] + y[col + 1:] for x, y in zip(ra, rb))
+
+
 def records_in(log_path):
     try:
         return os.path.getsize(log_path)
@@ -252,6 +271,34 @@ def main():
         if p.returncode == 0 or "multiple of the ranks" not in p.stderr:
             fail("agent train: a batch of 7 over 2 ranks: exit %d\n%s" % (p.returncode, p.stderr))
         log("agent train: disagreeing ranks and a batch of 7 over 2 ranks stopped: %s" % justask_line(p.stderr))
+
+        # 6. Many runs: `experiment asa` with two ask rewards, one run per rank, against one
+        # process: the same results (wall-time fields aside) and the same agents.
+        exp = [j, "experiment", "asa", "--graphs", os.path.join(ds, "connectivity"), "--vocab", vocab, "--features",
+               os.path.join(work, "one.h5"), "--tasks", os.path.join(ds, "tasks", "R2R_val_seen.json"),
+               "--ask-rewards", "0.1,0.3", "--base", os.path.join(runs["one"], "last.pt"), "--train-tasks",
+               os.path.join(ds, "tasks", "R2R_train.json"), "--iterations", "3"]
+        results = {}
+        for name, ranks in (("one", 1), ("two", 2)):
+            out = os.path.join(work, "exp_" + name)
+            cmd = exp + ["--runs", out, "--out", out + ".json"]
+            p = run(mpirun(2, *cmd) if ranks > 1 else cmd)
+            with open(out + ".json") as f:
+                results[name] = strip_seconds(json.load(f))
+            if ranks > 1 and p.stdout.count("results:") != 1:
+                fail("experiment asa: rank 0 alone should report:\n" + p.stdout)
+        if json.dumps(results["one"]["rows"], sort_keys=True) != json.dumps(results["two"]["rows"], sort_keys=True):
+            fail("experiment asa: 2 ranks gave other rows than one process:\n%s\n%s" % (results["one"]["rows"],
+                                                                                    results["two"]["rows"]))
+        for r in ("asa_0.10", "asa_0.30"):
+            if not filecmp.cmp(os.path.join(work, "exp_one", r, "log.csv"), os.path.join(work, "exp_two", r, "log.csv"),
+                               shallow=False) and not same_csv_but_seconds(os.path.join(work, "exp_one", r, "log.csv"),
+                                                                           os.path.join(work, "exp_two", r, "log.csv")):
+                fail("experiment asa: run %s trained differently on its rank" % r)
+        if len(results["one"]["rows"]) < 2:
+            fail("experiment asa: %d result rows, expected one per agent at least" % len(results["one"]["rows"]))
+        log("experiment asa: 2 runs spread over 2 ranks = one process (%d result rows, training logs)"
+            % len(results["one"]["rows"]))
 
         if a.bench:
             bench(j, work)

@@ -177,6 +177,21 @@ void agreeOnOutcome(const std::string& job, std::exception_ptr failure) {
   if (!msg.empty()) throw RanksError(msg);
 }
 
+LocalRanks::LocalRanks() : saved_(g_ranks) { g_ranks = RankInfo{}; }
+LocalRanks::~LocalRanks() { g_ranks = saved_; }
+
+void spreadOverRanks(const std::string& job, std::size_t count, const std::function<void(std::size_t)>& run) {
+  const RankInfo me = g_ranks;
+  std::exception_ptr failure;
+  try {
+    LocalRanks alone;
+    for (std::size_t k = std::size_t(me.rank); k < count; k += std::size_t(me.size)) run(k);
+  } catch (...) {
+    failure = std::current_exception();
+  }
+  agreeOnOutcome(job, failure);
+}
+
 RankProgress::~RankProgress() = default;
 
 void RankProgress::add(std::int64_t n) {

@@ -142,11 +142,16 @@ ExperimentResult runAsaExperiment(const World& w, const std::string& tasks, cons
     }
     const auto tt = tasks::TaskSet::load(run.trainTasks, w.world.graphs.get());
     loadCheckedAgent(run.base, w, "base");
-    for (double r : parseNumberList(run.askRewards, "--ask-rewards")) {
-      const std::string dir = joinPath(run.runs, "asa_" + std::to_string(r).substr(0, 4));
-      files.push_back(trainExperimentAsa(w.world, w.vocab, tt, run.base, dir, run.iterations, run.minutes,
-                                         [r](TrainConfig& cfg) { cfg.askReward = r; }));
-    }
+    const auto rewards = parseNumberList(run.askRewards, "--ask-rewards");
+    auto dirOf = [&](double r) { return joinPath(run.runs, "asa_" + std::to_string(r).substr(0, 4)); };
+    // mpirun: one run per rank at a time (docs/SCALING.md), rank 0 evaluates them all.
+    spreadOverRanks("experiment asa", rewards.size(), [&](size_t k) {
+      const double r = rewards[k];
+      trainExperimentAsa(w.world, w.vocab, tt, run.base, dirOf(r), run.iterations, run.minutes,
+                         [r](TrainConfig& cfg) { cfg.askReward = r; });
+    });
+    for (double r : rewards) files.push_back(joinPath(dirOf(r), "last.pt"));
+    if (ranks().rank != 0) return {};
   }
   if (files.empty()) throw InvalidArgument("give ASA agents with --agent, or --ask-rewards to train them");
   const WorldTasks t = loadWorldTasks(w, tasks);
@@ -181,14 +186,18 @@ ExperimentResult runNoiseExperiment(const World& w, const std::string& tasks, co
       if (c <= 0 || c > 1) throw InvalidArgument("--train-noises: " + std::to_string(c) + " is not in (0, 1]");
     }
     const auto tt = tasks::TaskSet::load(run.trainTasks, w.world.graphs.get());
-    for (double c : cs) {
-      const std::string dir = joinPath(run.runs, "asa_noise_" + std::to_string(c).substr(0, 4));
-      addUnderNoise(trainExperimentAsa(w.world, w.vocab, tt, run.base, dir, run.iterations, run.minutes,
-                                       [&](TrainConfig& cfg) {
-                                         cfg.askReward = a.askReward;
-                                         cfg.noise = c;
-                                       }));
-    }
+    auto dirOf = [&](double c) { return joinPath(run.runs, "asa_noise_" + std::to_string(c).substr(0, 4)); };
+    // mpirun: one run per rank at a time (docs/SCALING.md), rank 0 evaluates them all.
+    spreadOverRanks("experiment noise", cs.size(), [&](size_t k) {
+      const double c = cs[k];
+      trainExperimentAsa(w.world, w.vocab, tt, run.base, dirOf(c), run.iterations, run.minutes,
+                         [&](TrainConfig& cfg) {
+                           cfg.askReward = a.askReward;
+                           cfg.noise = c;
+                         });
+    });
+    if (ranks().rank != 0) return {};
+    for (double c : cs) addUnderNoise(joinPath(dirOf(c), "last.pt"));
   }
   const WorldTasks t = loadWorldTasks(w, tasks);
   return {noiseSweep(b.model, run.epsilon, a, underNoise, w.world, t.episodes, t.tasks, noiseList, seed), names};

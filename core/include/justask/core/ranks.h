@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <exception>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,24 @@ void requireSameSettings(const std::string& job, const std::string& text);
 /// failure unchanged. Several: when any rank failed, every rank throws RanksError "<job>: rank R
 /// failed: <message>" naming each failed rank (one line each).
 void agreeOnOutcome(const std::string& job, std::exception_ptr failure);
+
+/// For its lifetime this rank works alone: ranks() is {0, 1} and the collectives are this
+/// process's own (a job that spreads whole runs over the ranks runs each one rank-locally).
+class LocalRanks {
+ public:
+  LocalRanks();
+  ~LocalRanks();
+  LocalRanks(const LocalRanks&) = delete;
+  LocalRanks& operator=(const LocalRanks&) = delete;
+
+ private:
+  RankInfo saved_;
+};
+
+/// Runs jobs 0..count-1 spread over the ranks (job k on rank k mod N), each rank-locally
+/// (LocalRanks), then agrees on the outcome (agreeOnOutcome: a failing rank named). One
+/// process: every job in order.
+void spreadOverRanks(const std::string& job, std::size_t count, const std::function<void(std::size_t)>& run);
 
 /// The progress of a sharded job as one count on rank 0: add() on every rank (a message to
 /// rank 0 from the others), total() on rank 0 (its own and what the others reported so far).
