@@ -5,6 +5,7 @@
 
 #include "agent_setup.h"
 #include "commands.h"
+#include "justask/core/ranks.h"
 #include "justask/agent/speaker.h"
 #include "justask/core/error.h"
 #include "justask/train/runs.h"
@@ -40,6 +41,7 @@ void addSpeakerTrain(CLI::App* cmd) {
   t->add_flag("--resume", *resume, "Continue the run in --out from its checkpoint (after a kill)");
   t->callback([=] {
     const auto s = train::runSpeakerTraining(train::loadWorld(*w), *o, *trainFile, *val, *out, !*quiet, *resume);
+    if (ranks().rank != 0) return;  // mpirun: rank 0 speaks for the job
     std::printf("trained %d iterations in %.1f s; best val BLEU %.3f at iteration %d; speaker: %s/best.pt\n",
                 s.iterations, s.seconds, s.bestBleu, s.bestIteration, out->c_str());
   });

@@ -272,6 +272,22 @@ def main():
             fail("agent train: a batch of 7 over 2 ranks: exit %d\n%s" % (p.returncode, p.stderr))
         log("agent train: disagreeing ranks and a batch of 7 over 2 ranks stopped: %s" % justask_line(p.stderr))
 
+        # The speaker: 2 ranks x 4 paths = 1 process x 8 (dropout off), the loss per word of the
+        # whole batch at every iteration.
+        speaker = [j, "speaker", "train", "--graphs", os.path.join(ds, "connectivity"), "--vocab", vocab, "--features",
+                   os.path.join(work, "one.h5"), "--train", os.path.join(ds, "tasks", "R2R_train.json"), "--threads",
+                   "1", "--batch", "8", "--iterations", "10", "--hidden", "32", "--word-embedding", "16", "--quiet",
+                   "--dropout", "0"]
+        losses = {}
+        for name, ranks in (("one", 1), ("two", 2)):
+            out = os.path.join(work, "speaker_" + name)
+            run((mpirun(2, *speaker) if ranks > 1 else speaker) + ["--out", out])
+            with open(os.path.join(out, "log.csv")) as f:
+                losses[name] = [float(line.split(",")[1]) for line in list(f)[1:]]
+        if len(losses["two"]) != 10 or any(abs(x - y) > 1e-4 * abs(x) for x, y in zip(losses["one"], losses["two"])):
+            fail("speaker train: 2 ranks %s against one process's %s" % (losses["two"], losses["one"]))
+        log("speaker train: 2 ranks x batch 4 = 1 process x batch 8 over 10 iterations (loss per word within 1e-4)")
+
         # 6. Many runs: `experiment asa` with two ask rewards, one run per rank, against one
         # process: the same results (wall-time fields aside) and the same agents.
         exp = [j, "experiment", "asa", "--graphs", os.path.join(ds, "connectivity"), "--vocab", vocab, "--features",

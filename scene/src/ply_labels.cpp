@@ -1,6 +1,7 @@
 #include "ply_labels.h"
 
 #include <cerrno>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -221,6 +222,24 @@ PlyFaceLabels readPlyFaceLabels(const std::string& path) {
       continue;
     }
     if (key.empty() || key == "comment" || key == "obj_info") continue;
+    // Every other line exactly as the PLY grammar has it: printable ASCII words, nothing after
+    // the last one. assimp's own header reader splits lines otherwise (a tab, a stray byte or
+    // an extra word can make it read a vertex property as a list and run off its buffer: a
+    // fuzzed crash, fuzz/regressions/ply/), so what it reads must be what was checked here.
+    for (const char c : line) {
+      if ((c < 0x20 || c > 0x7e) && c != '\t')
+        throw FormatError(path, where, "a byte that is not printable ASCII in a header line");
+    }
+    auto nothingAfter = [&](const std::string& what) {
+      std::string extra;
+      if (ls >> extra) throw FormatError(path, where, "unexpected '" + extra + "' after " + what);
+    };
+    auto plainName = [&](const std::string& name, const std::string& what) {
+      for (const char c : name) {
+        if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.')
+          throw FormatError(path, where, what + " '" + name + "' has characters other than letters, digits, _ - .");
+      }
+    };
     if (key == "format") {
       std::string f, version;
       ls >> f >> version;
@@ -234,12 +253,15 @@ PlyFaceLabels readPlyFaceLabels(const std::string& path) {
         throw FormatError(path, where, "unknown format '" + f +
                                            "' (expected ascii, binary_little_endian or binary_big_endian)");
       }
+      nothingAfter("the format");
       haveFormat = true;
     } else if (key == "element") {
       PlyElement e;
       long long count = -1;
       ls >> e.name >> count;
       if (e.name.empty() || !ls || count < 0) throw FormatError(path, where, "expected 'element <name> <count>'");
+      plainName(e.name, "element name");
+      nothingAfter("the element's count");
       e.count = size_t(count);
       elements.push_back(std::move(e));
     } else if (key == "property") {
@@ -260,8 +282,11 @@ PlyFaceLabels readPlyFaceLabels(const std::string& path) {
           throw FormatError(path, where, "expected 'property <type> <name>' with a PLY type, got '" + line + "'");
         }
       }
+      plainName(p.name, "property name");
+      nothingAfter("the property's name");
       elements.back().properties.push_back(std::move(p));
     } else if (key == "end_header") {
+      nothingAfter("end_header");
       ended = true;
       break;
     } else {

@@ -672,6 +672,30 @@ TEST(PlyLabelsTest, ReadsAsciiWithAnyVertexLayout) {
   EXPECT_TRUE(labels.materialId.empty());
 }
 
+// Header lines as the grammar has them, or an error naming the line: what assimp reads must
+// be what was checked (a fuzzed header with stray bytes made assimp run off its buffer).
+TEST(PlyLabelsTest, HeaderLinesMustBeExactlyTheGrammars) {
+  const std::string dir = freshDir("ply_labels_strict");
+  const std::string head = "ply\nformat binary_little_endian 1.0\nelement vertex 3\n";
+  const std::string tail = "property float y\nproperty float z\nelement face 1\n"
+                           "property list uchar int vertex_indices\nend_header\n";
+  const std::pair<std::string, std::string> cases[] = {
+      {"property float x extra\n", "unexpected 'extra' after the property's name"},
+      {"property float \xff\xfe\n", "not printable ASCII"},
+      {"property float x\x01\n", "not printable ASCII"},
+      {"property float x;y\n", "has characters other than"},
+  };
+  for (const auto& [line, want] : cases) {
+    writeText(dir + "/h.ply", head + line + tail);
+    const std::string m = messageOf<FormatError>([&] { js::detail::readPlyFaceLabels(dir + "/h.ply"); });
+    EXPECT_NE(m.find(dir + "/h.ply: header line 4"), std::string::npos) << m;
+    EXPECT_NE(m.find(want), std::string::npos) << m;
+  }
+  writeText(dir + "/e.ply", "ply\nformat ascii 1.0 x\n");
+  EXPECT_NE(messageOf<FormatError>([&] { js::detail::readPlyFaceLabels(dir + "/e.ply"); }).find("after the format"),
+            std::string::npos);
+}
+
 TEST(PlyLabelsTest, PlainPlyHasNoLabelsAndBadHeaderNamesTheLine) {
   const std::string dir = freshDir("ply_labels_plain");
   writeText(dir + "/p.ply",

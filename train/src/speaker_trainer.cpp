@@ -3,6 +3,7 @@
 #include <sstream>
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 #include <fstream>
 #include <numeric>
 #include <random>
@@ -15,8 +16,10 @@
 #include "justask/core/file_util.h"
 #include "justask/core/json_util.h"
 #include "justask/core/progress.h"
+#include "justask/core/ranks.h"
 #include "justask/core/timer.h"
 #include "justask/tasks/bleu.h"
+#include "data_parallel.h"
 #include "run_state.h"
 
 namespace justask::train {
@@ -128,8 +131,12 @@ SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& oIn, const AgentWorl
   if (train.empty()) throw InvalidArgument("speaker training: no training episodes");
   if (oIn.iterations < 1 || oIn.batchSize < 1) throw InvalidArgument("speaker training: iterations and batch must be >= 1");
   namespace fs = std::filesystem;
+  // mpirun (docs/SCALING.md): each rank trains on its slice of every batch, the gradients
+  // summed over the ranks; rank 0 alone validates and writes the run folder.
+  const RankInfo& rk = ranks();
+  const bool writer = rk.rank == 0;
   fs::create_directories(outDir);
-  removeStaleTemporaries(outDir);  // a killed run's
+  if (writer) removeStaleTemporaries(outDir);  // a killed run's
   const std::string ckptPath = joinPath(outDir, "checkpoint.pt");
   const std::string csvPath = joinPath(outDir, "log.csv");
   SpeakerTrainOptions o = oIn;
@@ -153,6 +160,13 @@ SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& oIn, const AgentWorl
       throw FormatError(ckptPath, "state", std::string("bad speaker checkpoint state (") + e.what() + ")");
     }
   }
+  if (o.batchSize % rk.size != 0)
+    throw InvalidArgument("speaker training: a batch of " + std::to_string(o.batchSize) + " cannot be split over " +
+                          std::to_string(rk.size) + " ranks: make --batch a multiple of the ranks");
+  requireSameSettings("speaker train", o.model.toJson().dump() + "\nbatch " + std::to_string(o.batchSize) + " lr " +
+                                           std::to_string(o.learningRate) + " seed " + std::to_string(o.seed) +
+                                           " iterations " + std::to_string(o.iterations) + "\nout " + outDir +
+                                           "\ntrain " + std::to_string(train.size()) + "\n");
   torch::manual_seed(o.seed);
   agent::setComputeThreads(o.threads);
   agent::SpeakerConfig mc = o.model;
@@ -162,10 +176,12 @@ SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& oIn, const AgentWorl
   torch::optim::Adam optim(speaker->parameters(), torch::optim::AdamOptions(o.learningRate));
   if (resume) {
     restoreCheckpoint(ckptPath, "speaker", *speaker, optim);
-    truncateLog(csvPath, startIter, true);
-  } else {
+    if (writer) truncateLog(csvPath, startIter, true);
+  } else if (writer) {
     writeFileAtomic(csvPath, "iteration,loss,seconds,val_bleu\n");
   }
+  broadcastModule(*speaker);
+  if (rk.rank > 0) torch::manual_seed(o.seed + uint64_t(rk.rank));  // other dropout masks than rank 0's rows
   speaker->train();
   std::vector<SpeakerPath> paths;
   for (const auto& e : train) paths.push_back({e.scan, e.path, e.heading, e.instrId});
@@ -173,22 +189,34 @@ SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& oIn, const AgentWorl
   const nlohmann::json meta = {{"iterations", o.iterations}, {"batch_size", o.batchSize},
                                {"learning_rate", o.learningRate}, {"seed", o.seed}};
   auto saveCheckpoint = [&](int iteration, double seconds) {
+    if (!writer) return;
     writeCheckpoint(ckptPath, "speaker", *speaker, optim,
                     {{"model", o.model.toJson()}, {"batch_size", o.batchSize}, {"learning_rate", o.learningRate},
                      {"grad_clip", o.gradClip}, {"eval_every", o.evalEvery}, {"seed", o.seed}, {"iteration", iteration},
                      {"best_bleu", s.bestBleu}, {"best_iteration", s.bestIteration}, {"seconds", seconds}});
   };
-  AppendLog csv(csvPath);
+  std::optional<AppendLog> csv;
+  if (writer) csv.emplace(csvPath);
   Stopwatch clock;
-  ProgressBar bar("train speaker", size_t(o.iterations), progress);
+  ProgressBar bar("train speaker" + (rk.size > 1 ? " (" + std::to_string(rk.size) + " ranks)" : std::string()),
+                  size_t(o.iterations), progress && writer);
   bar.resumeAt(size_t(startIter));
   std::vector<size_t> perm;
   int64_t permEpoch = -1;
   int it = startIter;
   s.iterations = startIter;
   while (it < o.iterations) {
-    if (o.maxMinutes > 0 && clock.seconds() > 60 * o.maxMinutes) break;
-    const auto eps = batchOf(train, o.seed, it, o.batchSize, perm, permEpoch);
+    if (o.maxMinutes > 0) {  // rank 0's clock decides for every rank
+      char stop = clock.seconds() > 60 * o.maxMinutes ? 1 : 0;
+      broadcastBytes(&stop, 1);
+      if (stop) break;
+    }
+    auto eps = batchOf(train, o.seed, it, o.batchSize, perm, permEpoch);
+    if (rk.size > 1) {  // this rank's slice of the batch
+      const size_t per = eps.size() / size_t(rk.size);
+      eps = std::vector<const agent::EnvEpisode*>(eps.begin() + std::ptrdiff_t(per * size_t(rk.rank)),
+                                                  eps.begin() + std::ptrdiff_t(per * size_t(rk.rank + 1)));
+    }
     ++it;
     std::vector<const SpeakerPath*> batch;
     for (const auto* e : eps) batch.push_back(&paths[size_t(e - train.data())]);
@@ -201,18 +229,35 @@ SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& oIn, const AgentWorl
     const auto in = speakerInputs(world, batch);
     auto [ctx, mask] = speaker->encode(in.views, in.actions, in.lengths);
     auto logits = speaker->decode(tokens.narrow(1, 0, L - 1), ctx, mask);
-    auto loss = torch::nn::functional::cross_entropy(
-        logits.reshape({-1, mc.vocabSize}), tokens.narrow(1, 1, L - 1).reshape({-1}),
-        torch::nn::functional::CrossEntropyFuncOptions().ignore_index(vocab.padIndex()));
+    const torch::Tensor targets = tokens.narrow(1, 1, L - 1).reshape({-1});
+    torch::Tensor loss;
+    double lossValue = 0;
+    if (rk.size == 1) {
+      loss = torch::nn::functional::cross_entropy(
+          logits.reshape({-1, mc.vocabSize}), targets,
+          torch::nn::functional::CrossEntropyFuncOptions().ignore_index(vocab.padIndex()));
+    } else {
+      // The whole batch's mean over its words: each rank's summed loss over the words of all
+      // ranks, the gradients then summed (reduceGradients with scale 1).
+      double words = double(targets.ne(vocab.padIndex()).sum().item<int64_t>());
+      allReduceSum(&words, 1);
+      loss = torch::nn::functional::cross_entropy(
+                 logits.reshape({-1, mc.vocabSize}), targets,
+                 torch::nn::functional::CrossEntropyFuncOptions().ignore_index(vocab.padIndex()).reduction(torch::kSum)) /
+             std::max(1.0, words);
+    }
     optim.zero_grad();
     loss.backward();
+    reduceGradients(optim, 1.0);
     torch::nn::utils::clip_grad_norm_(speaker->parameters(), o.gradClip);
     optim.step();
+    lossValue = loss.item<double>();
+    allReduceSum(&lossValue, 1);
     s.iterations = it;
     std::string bleuCell;
     const bool last = it == o.iterations || (o.maxMinutes > 0 && clock.seconds() > 60 * o.maxMinutes);
     const bool evalNow = it % o.evalEvery == 0 || last;
-    if (valTasks && evalNow) {
+    if (valTasks && evalNow && writer) {
       const double bleu = speakerBleu(speaker, world, *valTasks, vocab);
       bleuCell = std::to_string(bleu);
       if (bleu > s.bestBleu) {
@@ -225,13 +270,15 @@ SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& oIn, const AgentWorl
       }
     }
     std::ostringstream row;
-    row << it << "," << loss.item<double>() << "," << elapsedBefore + clock.seconds() << "," << bleuCell;
-    csv.appendLine(row.str());
+    row << it << "," << lossValue << "," << elapsedBefore + clock.seconds() << "," << bleuCell;
+    if (writer) csv->appendLine(row.str());
     if (evalNow) saveCheckpoint(it, elapsedBefore + clock.seconds());
     bar.update(size_t(it));
   }
   bar.finish();
   saveCheckpoint(it, elapsedBefore + clock.seconds());
+  s.seconds = elapsedBefore + clock.seconds();
+  if (!writer) return s;
   auto m = meta;
   m["iteration"] = s.iterations;
   agent::saveSpeaker(joinPath(outDir, "last.pt"), speaker, m);

@@ -2,6 +2,7 @@
 
 #include "justask/agent/onnx_export.h"
 
+#include "data_parallel.h"
 #include "run_state.h"
 
 #include <algorithm>
@@ -169,54 +170,6 @@ namespace {
 const char* kCsvColumns[] = {"iteration", "ml_loss", "policy_loss", "critic_loss", "entropy", "mean_reward",
                              "train_questions", "seconds", "val_sr", "val_spl", "val_ne", "val_questions"};
 
-// Data parallel (mpirun, docs/SCALING.md): every rank's gradients of its slice of the batch,
-// averaged in one sum over the ranks, so that N ranks with B/N rows each step as one process
-// with B rows (each rank's loss is its slice's mean). A parameter without a gradient on a
-// rank counts as zeros there. One process: nothing.
-void averageGradients(torch::optim::Optimizer& optim) {
-  const int n = ranks().size;
-  if (n == 1) return;
-  std::vector<torch::Tensor> params;
-  size_t total = 0;
-  for (auto& g : optim.param_groups())
-    for (auto& p : g.params()) {
-      params.push_back(p);
-      total += size_t(p.numel());
-    }
-  std::vector<float> flat(total, 0.0f);
-  size_t at = 0;
-  for (auto& p : params) {
-    if (p.grad().defined()) {
-      const torch::Tensor g = p.grad().to(torch::kFloat).contiguous();
-      std::memcpy(flat.data() + at, g.data_ptr<float>(), size_t(p.numel()) * sizeof(float));
-    }
-    at += size_t(p.numel());
-  }
-  allReduceSum(flat.data(), total);
-  at = 0;
-  for (auto& p : params) {
-    torch::Tensor mean = torch::from_blob(flat.data() + at, p.sizes(), torch::kFloat).div(double(n)).to(p.dtype());
-    if (p.grad().defined()) p.mutable_grad().copy_(mean);
-    else p.mutable_grad() = mean.clone();
-    at += size_t(p.numel());
-  }
-}
-
-// Rank 0's parameters and buffers on every rank (a fresh model, or one restored from the
-// checkpoint: every rank starts from the same weights).
-void broadcastModule(torch::nn::Module& m) {
-  if (ranks().size == 1) return;
-  torch::NoGradGuard g;
-  auto share = [](torch::Tensor t) {
-    if (!t.defined() || t.numel() == 0) return;
-    torch::Tensor c = t.contiguous();
-    broadcastBytes(c.data_ptr(), size_t(c.numel()) * c.element_size());
-    if (!c.is_same(t)) t.copy_(c);
-  };
-  for (auto& p : m.parameters()) share(p);
-  for (auto& b : m.buffers()) share(b);
-}
-
 }  // namespace
 
 IterationResult trainIteration(agent::EnvDropModel& model, torch::optim::Optimizer& optim, const TrainConfig& config,
@@ -242,7 +195,7 @@ IterationResult trainIteration(agent::EnvDropModel& model, torch::optim::Optimiz
   }
   loss.backward();
   encoderBackward.run();
-  averageGradients(optim);  // mpirun: the whole batch's gradient on every rank
+  reduceGradients(optim, 1.0 / ranks().size);  // mpirun: the whole batch's gradient (mean of the ranks')
   torch::nn::utils::clip_grad_norm_(model->parameters(), config.gradClip);
   if (config.fineTuneCnn && world.pixels) torch::nn::utils::clip_grad_norm_(world.pixels->cnn()->parameters(), config.gradClip);
   optim.step();

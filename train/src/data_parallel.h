@@ -1,0 +1,19 @@
+#pragma once
+// Data-parallel training under mpirun (docs/SCALING.md): the gradients of every rank's slice of
+// a batch combined over the ranks, and rank 0's weights on every rank. One process: nothing.
+
+#include <torch/torch.h>
+
+namespace justask::train {
+
+/// After backward, before clipping: every parameter's gradient summed over the ranks (one
+/// allreduce of all of them) and multiplied by `scale` (1 / ranks for the mean of the ranks'
+/// means; 1 when each rank's loss is already its share of the whole batch's). A parameter
+/// without a gradient on a rank counts as zeros there.
+void reduceGradients(torch::optim::Optimizer& optim, double scale);
+
+/// Rank 0's parameters and buffers of `m` on every rank (a fresh model or one restored from a
+/// checkpoint: every rank starts from the same weights).
+void broadcastModule(torch::nn::Module& m);
+
+}  // namespace justask::train
