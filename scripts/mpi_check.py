@@ -315,6 +315,12 @@ def main():
             fail("experiment asa: %d result rows, expected one per agent at least" % len(results["one"]["rows"]))
         log("experiment asa: 2 runs spread over 2 ranks = one process (%d result rows, training logs)"
             % len(results["one"]["rows"]))
+        out = os.path.join(work, "exp_x")
+        p = run(mpirun([exp + ["--runs", out, "--out", out + ".json"],
+                        exp[:-1] + ["4", "--runs", out, "--out", out + ".json"]]), expect=None)
+        if p.returncode == 0 or "experiment asa: rank 1 disagrees with rank 0" not in p.stderr or os.path.exists(out):
+            fail("experiment asa: disagreeing ranks: exit %d\n%s" % (p.returncode, p.stderr))
+        log("experiment asa: disagreeing ranks stopped before training: %s" % justask_line(p.stderr))
 
         if a.bench:
             bench(j, work)

@@ -180,7 +180,9 @@ void agreeOnOutcome(const std::string& job, std::exception_ptr failure) {
 LocalRanks::LocalRanks() : saved_(g_ranks) { g_ranks = RankInfo{}; }
 LocalRanks::~LocalRanks() { g_ranks = saved_; }
 
-void spreadOverRanks(const std::string& job, std::size_t count, const std::function<void(std::size_t)>& run) {
+void spreadOverRanks(const std::string& job, const std::string& settings, std::size_t count,
+                     const std::function<void(std::size_t)>& run) {
+  requireSameSettings(job, settings);
   const RankInfo me = g_ranks;
   std::exception_ptr failure;
   try {

@@ -145,7 +145,10 @@ ExperimentResult runAsaExperiment(const World& w, const std::string& tasks, cons
     const auto rewards = parseNumberList(run.askRewards, "--ask-rewards");
     auto dirOf = [&](double r) { return joinPath(run.runs, "asa_" + std::to_string(r).substr(0, 4)); };
     // mpirun: one run per rank at a time (docs/SCALING.md), rank 0 evaluates them all.
-    spreadOverRanks("experiment asa", rewards.size(), [&](size_t k) {
+    const std::string settings = "ask rewards " + run.askRewards + "\nbase " + run.base + "\ntrain tasks " +
+                                 run.trainTasks + "\nruns " + run.runs + "\niterations " +
+                                 std::to_string(run.iterations) + " minutes " + std::to_string(run.minutes) + "\n";
+    spreadOverRanks("experiment asa", settings, rewards.size(), [&](size_t k) {
       const double r = rewards[k];
       trainExperimentAsa(w.world, w.vocab, tt, run.base, dirOf(r), run.iterations, run.minutes,
                          [r](TrainConfig& cfg) { cfg.askReward = r; });
@@ -188,7 +191,10 @@ ExperimentResult runNoiseExperiment(const World& w, const std::string& tasks, co
     const auto tt = tasks::TaskSet::load(run.trainTasks, w.world.graphs.get());
     auto dirOf = [&](double c) { return joinPath(run.runs, "asa_noise_" + std::to_string(c).substr(0, 4)); };
     // mpirun: one run per rank at a time (docs/SCALING.md), rank 0 evaluates them all.
-    spreadOverRanks("experiment noise", cs.size(), [&](size_t k) {
+    const std::string settings = "train noises " + run.trainNoises + "\nbase " + run.base + "\nasa " + run.asa +
+                                 "\ntrain tasks " + run.trainTasks + "\nruns " + run.runs + "\niterations " +
+                                 std::to_string(run.iterations) + " minutes " + std::to_string(run.minutes) + "\n";
+    spreadOverRanks("experiment noise", settings, cs.size(), [&](size_t k) {
       const double c = cs[k];
       trainExperimentAsa(w.world, w.vocab, tt, run.base, dirOf(c), run.iterations, run.minutes,
                          [&](TrainConfig& cfg) {

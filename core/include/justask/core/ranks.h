@@ -77,9 +77,10 @@ class LocalRanks {
 };
 
 /// Runs jobs 0..count-1 spread over the ranks (job k on rank k mod N), each rank-locally
-/// (LocalRanks), then agrees on the outcome (agreeOnOutcome: a failing rank named). One
-/// process: every job in order.
-void spreadOverRanks(const std::string& job, std::size_t count, const std::function<void(std::size_t)>& run);
+/// (LocalRanks), after requireSameSettings(job, settings); then agrees on the outcome
+/// (agreeOnOutcome: a failing rank named). One process: every job in order.
+void spreadOverRanks(const std::string& job, const std::string& settings, std::size_t count,
+                     const std::function<void(std::size_t)>& run);
 
 /// The progress of a sharded job as one count on rank 0: add() on every rank (a message to
 /// rank 0 from the others), total() on rank 0 (its own and what the others reported so far).
