@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "justask/core/blas_kernels.h"
+#include "justask/core/ranks.h"
 #include "justask/core/error.h"
 #include "justask/renderer/renderer.h"
 
@@ -46,6 +47,10 @@ void runDoctor() {
   const char* wait = std::getenv("OMP_WAIT_POLICY");
   std::printf("torch threads wait: %s\n", wait != nullptr ? (std::string("OMP_WAIT_POLICY=") + wait).c_str()
                                                            : "spinning (OMP_WAIT_POLICY unset)");
+  const RankInfo& job = ranks();
+  std::printf("MPI: %s\n", !mpiBuilt() ? "not built in (install libopenmpi-dev and rebuild to run jobs under mpirun)"
+                           : job.size > 1 ? ("rank " + std::to_string(job.rank) + " of " + std::to_string(job.size)).c_str()
+                                        : "built in; one process (start with mpirun / srun to share a job: docs/SCALING.md)");
 }
 
 }  // namespace
