@@ -8,6 +8,7 @@
 #include "justask/agent/model_io.h"
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
+#include "justask/core/ranks.h"
 #include "justask/train/experiments.h"
 #include "justask/train/speaker_trainer.h"
 
@@ -144,7 +145,39 @@ json explorationExperiment(const ExplorationOptions& o, const ExplorationInputs&
                  {"seed", o.seed}};
   json rows = json::array();
 
-  // 5. The base agent on T_b, then each fine-tuned agent.
+  // 5. The fine-tuning runs (mpirun: spread over the ranks, each trained by its rank alone;
+  // steps 1-4 above ran on every rank: deterministic, their files written atomically), then
+  // the base agent on T_b and each fine-tuned agent (rank 0).
+  std::vector<std::pair<size_t, std::string>> jobs;  // size, method
+  for (size_t size : sizes)
+    for (const auto& m : o.methods) jobs.emplace_back(size, m);
+  std::ostringstream settings;
+  settings << o.fineTune.toJson().dump() << "\nsizes";
+  for (size_t size : sizes) settings << " " << size;
+  settings << "\nmethods";
+  for (const auto& m : o.methods) settings << " " << m;
+  settings << "\nruns " << runs << "\nseed " << o.seed << "\n";
+  spreadOverRanks("experiment exploration", settings.str(), jobs.size(), [&](size_t k) {
+    const auto& [size, m] = jobs[k];
+    const std::string run = joinPath(runs, m + "_" + std::to_string(size));
+    if (finishedRun(run)) return;
+    const tasks::TaskSet tasks = firstTasks(m == "pre" ? preAll : hgeAll, size);
+    fs::create_directories(run);
+    tasks.save(joinPath(run, "tasks.json"));  // what this run is trained on
+    TrainConfig cfg = o.fineTune;
+    cfg.policy = Policy::Base;
+    cfg.reinforce = m != "hge_il";  // hge, pre: imitation + A2C; hge_il: imitation only
+    if (m == "hge_il") cfg.mlWeight = 1;
+    if (cfg.mlWeight <= 0) cfg.mlWeight = 0.2;
+    cfg.seed = o.seed;
+    TrainData data;
+    data.world = in.world;
+    data.trainTasks = &tasks;
+    data.train = agent::prepareEpisodes(tasks, graphs, vocab, cfg.model.maxInstructionLength);
+    const bool resume = fs::exists(joinPath(run, "checkpoint.pt"));  // killed before the end
+    trainAgent(cfg, data, run, resume, resume ? "" : in.baseFile, progress);
+  });
+  if (ranks().rank != 0) return result;
   {
     auto base = agent::loadAgent(in.baseFile);
     json r = evaluateOnTb(base.model, in.world, tbEpisodes, tb, o.seed);
@@ -156,23 +189,6 @@ json explorationExperiment(const ExplorationOptions& o, const ExplorationInputs&
   for (size_t size : sizes) {
     for (const auto& m : o.methods) {
       const std::string run = joinPath(runs, m + "_" + std::to_string(size));
-      const tasks::TaskSet tasks = firstTasks(m == "pre" ? preAll : hgeAll, size);
-      if (!finishedRun(run)) {
-        fs::create_directories(run);
-        tasks.save(joinPath(run, "tasks.json"));  // what this run is trained on
-        TrainConfig cfg = o.fineTune;
-        cfg.policy = Policy::Base;
-        cfg.reinforce = m != "hge_il";  // hge, pre: imitation + A2C; hge_il: imitation only
-        if (m == "hge_il") cfg.mlWeight = 1;
-        if (cfg.mlWeight <= 0) cfg.mlWeight = 0.2;
-        cfg.seed = o.seed;
-        TrainData data;
-        data.world = in.world;
-        data.trainTasks = &tasks;
-        data.train = agent::prepareEpisodes(tasks, graphs, vocab, cfg.model.maxInstructionLength);
-        const bool resume = fs::exists(joinPath(run, "checkpoint.pt"));  // killed before the end
-        trainAgent(cfg, data, run, resume, resume ? "" : in.baseFile, progress);
-      }
       auto tuned = agent::loadAgent(joinPath(run, "last.pt"));
       json r = evaluateOnTb(tuned.model, in.world, tbEpisodes, tb, o.seed);
       r["method"] = m;
