@@ -129,6 +129,17 @@ void writeFileAtomic(const std::string& path, const std::string& content) {
 }
 
 namespace {
+// Whether process `pid` still runs: it exists and is not a zombie (a killed writer whose parent
+// has not reaped it, e.g. in a container whose first process reaps nothing, is gone).
+bool processRuns(pid_t pid) {
+  if (::kill(pid, 0) != 0 && errno == ESRCH) return false;
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text;
+  if (!stat || !std::getline(stat, text)) return true;  // no /proc: trust kill()
+  const size_t close = text.rfind(')');
+  return !(close != std::string::npos && close + 2 < text.size() && (text[close + 2] == 'Z' || text[close + 2] == 'X'));
+}
+
 // Removes `dir`'s files named `<prefix>*.tmp.<pid>.<n>` whose writer process is gone.
 void removeDeadWriters(const std::string& dir, const std::string& prefix) {
   namespace fs = std::filesystem;
@@ -146,7 +157,7 @@ void removeDeadWriters(const std::string& dir, const std::string& prefix) {
     char* end = nullptr;
     const long pid = std::strtol(rest.c_str(), &end, 10);
     if (end != rest.c_str() + dot || pid <= 0) continue;
-    if (pid != long(::getpid()) && ::kill(pid_t(pid), 0) != 0 && errno == ESRCH) fs::remove(e.path(), ec);
+    if (pid != long(::getpid()) && !processRuns(pid_t(pid))) fs::remove(e.path(), ec);
   }
 }
 }  // namespace

@@ -3,6 +3,9 @@
 // as on a full disk) leaves the log at a whole record and an atomic write leaves no file.
 
 #include <gtest/gtest.h>
+#include <chrono>
+#include <thread>
+#include <sys/wait.h>
 
 #include <csignal>
 #include <filesystem>
@@ -141,6 +144,27 @@ TEST(AtomicFile, StaleTemporariesOfDeadWritersAreRemovedOthersKept) {
   EXPECT_TRUE(fs::exists(dir + "/d.tmp.txt"));
   EXPECT_TRUE(fs::exists(dir + "/e.png"));
   justask::removeStaleTemporaries(dir + "/missing");  // no folder: nothing to do
+}
+
+// A killed writer not yet reaped by its parent (a zombie: what a container whose first process
+// reaps nothing keeps) is gone too.
+TEST(AtomicFile, TemporariesOfAZombieWriterAreRemoved) {
+  const std::string dir = freshDir("atomic_zombie");
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) ::_exit(0);
+  for (int k = 0; k < 200; ++k) {  // until the child has exited (a zombie: not reaped yet)
+    std::ifstream st("/proc/" + std::to_string(child) + "/stat");
+    std::string text;
+    std::getline(st, text);
+    if (text.find(") Z") != std::string::npos) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  writePlain(dir + "/a.png.tmp." + std::to_string(child) + ".0", "partial");
+  justask::removeStaleTemporaries(dir);
+  EXPECT_FALSE(fs::exists(dir + "/a.png.tmp." + std::to_string(child) + ".0"));
+  int status = 0;
+  ::waitpid(child, &status, 0);
 }
 
 TEST(AtomicFile, StaleTemporariesOfOneOutputOnly) {
