@@ -49,6 +49,9 @@ find_package(CLI11 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # ONNX (libonnx): the features' check of a model before OpenCV DNN reads it, and agent's exporter.
 find_package(ONNX REQUIRED)
+# MPI (Open MPI) for the jobs shared by several processes (core/ranks.h, docs/SCALING.md):
+# optional, justask runs as one process without it.
+find_package(MPI COMPONENTS C QUIET)
 # libtorch defines imported targets used by agent/, train/, bench/ and the tests.
 # Without them (-DJUSTASK_TORCH=OFF) only the modules below agent/ and their tests are built:
 # core, scene, navgraph, tasks, renderer and features need neither.

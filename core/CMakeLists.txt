@@ -13,8 +13,7 @@ add_library(justask_core STATIC
 target_include_directories(justask_core PUBLIC include)
 target_link_libraries(justask_core PUBLIC nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
 
-# MPI for the sharded jobs (core/ranks.h): optional, the library runs as one process without it.
-find_package(MPI COMPONENTS C QUIET)
+# MPI for the sharded jobs (core/ranks.h; found at the top level): optional.
 if(MPI_C_FOUND)
   target_link_libraries(justask_core PUBLIC MPI::MPI_C)
   target_compile_definitions(justask_core PRIVATE JUSTASK_HAVE_MPI)

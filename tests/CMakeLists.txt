@@ -58,7 +58,7 @@ if(JUSTASK_TORCH)
   # The sharded jobs under `mpirun -np 2` (docs/SCALING.md): the same bytes as one process, a
   # killed rank resumed (with 2 ranks and with 1), disagreeing ranks stopped, a failing rank named.
   find_program(MPIRUN mpirun)
-  if(MPIRUN)
+  if(MPIRUN AND MPI_C_FOUND)
     add_test(NAME mpi_jobs
              COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/mpi_check.py --justask $<TARGET_FILE:justask>)
     set_tests_properties(mpi_jobs PROPERTIES TIMEOUT 600 LABELS mpi)
