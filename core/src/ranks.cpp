@@ -119,6 +119,17 @@ void broadcastBytes(void* data, std::size_t bytes) {
 #endif
 }
 
+std::pair<std::size_t, std::size_t> rankSlice(std::size_t n) {
+  return {n * std::size_t(g_ranks.rank) / std::size_t(g_ranks.size),
+          n * std::size_t(g_ranks.rank + 1) / std::size_t(g_ranks.size)};
+}
+
+bool rankZeroSays(bool mine) {
+  char flag = mine ? 1 : 0;
+  broadcastBytes(&flag, 1);
+  return flag != 0;
+}
+
 std::vector<std::string> allGather(const std::string& mine) {
   if (g_ranks.size == 1) return {mine};
 #ifdef JUSTASK_HAVE_MPI

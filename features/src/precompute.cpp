@@ -466,8 +466,7 @@ PrecomputeResult precomputeFeatures(const PrecomputeOptions& opt) {
     for (int i = 0; i < scanList[sIdx].graph->size(); ++i)
       if (!done.count(FeatureStore::key(scanList[sIdx].id, scanList[sIdx].graph->viewpoint(i).id)))
         left.emplace_back(sIdx, i);
-  const size_t from = left.size() * size_t(rk.rank) / size_t(rk.size);
-  const size_t to = left.size() * size_t(rk.rank + 1) / size_t(rk.size);
+  const auto [from, to] = rankSlice(left.size());
   std::vector<std::pair<size_t, std::vector<int>>> todo;  // scan index, viewpoint indices
   for (size_t k = from; k < to; ++k) {
     if (todo.empty() || todo.back().first != left[k].first) todo.emplace_back(left[k].first, std::vector<int>{});
@@ -582,7 +581,8 @@ PrecomputeResult precomputeFeatures(const PrecomputeOptions& opt) {
       bar.update(res.viewpoints);
       bar.finish();
       FeatureStore store;
-      for (const std::string& path : existingWorkLogs(opt.out)) {
+      const std::vector<std::string> allLogs = existingWorkLogs(opt.out);  // every rank's, this run's too
+      for (const std::string& path : allLogs) {
         LogContents log = readLog(path);
         if (log.fingerprint != fingerprint) continue;
         for (auto& r : log.records) {
@@ -595,7 +595,7 @@ PrecomputeResult precomputeFeatures(const PrecomputeOptions& opt) {
                       std::to_string(wanted.size()) + " viewpoints after every rank finished");
       saveFeatureStore(store, opt.out, opt.precision);
       writeFileAtomic(printPath, fingerprint);
-      for (const std::string& path : existingWorkLogs(opt.out)) fs::remove(path, ec);
+      for (const std::string& path : allLogs) fs::remove(path, ec);
     } catch (...) {
       mergeFailure = std::current_exception();
     }

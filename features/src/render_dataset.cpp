@@ -129,8 +129,7 @@ RenderDatasetResult renderDataset(const std::string& dataset, const std::vector<
   std::vector<std::pair<size_t, int>> left;  // job, viewpoint
   for (size_t k = 0; k < jobs.size(); ++k)
     for (int i : jobs[k].todo) left.emplace_back(k, i);
-  const size_t from = left.size() * size_t(rk.rank) / size_t(rk.size);
-  const size_t to = left.size() * size_t(rk.rank + 1) / size_t(rk.size);
+  const auto [from, to] = rankSlice(left.size());
 
   Stopwatch clock;
   ProgressBar bar("render " + std::to_string(res.viewpoints) + " viewpoints" +

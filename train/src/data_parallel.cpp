@@ -3,6 +3,7 @@
 #include <cstring>
 #include <vector>
 
+#include "justask/core/error.h"
 #include "justask/core/ranks.h"
 
 namespace justask::train {
@@ -33,6 +34,18 @@ void reduceGradients(torch::optim::Optimizer& optim, double scale) {
     else p.mutable_grad() = sum.clone();
     at += size_t(p.numel());
   }
+}
+
+void requireBatchSplits(const std::string& job, int batch) {
+  const int n = ranks().size;
+  if (batch % n != 0)
+    throw InvalidArgument(job + ": a batch of " + std::to_string(batch) + " cannot be split over " + std::to_string(n) +
+                          " ranks: make --batch a multiple of the ranks");
+}
+
+std::vector<const agent::EnvEpisode*> rankRows(const std::vector<const agent::EnvEpisode*>& batch) {
+  const auto [from, to] = rankSlice(batch.size());
+  return {batch.begin() + std::ptrdiff_t(from), batch.begin() + std::ptrdiff_t(to)};
 }
 
 void broadcastModule(torch::nn::Module& m) {

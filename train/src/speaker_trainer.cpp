@@ -160,9 +160,7 @@ SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& oIn, const AgentWorl
       throw FormatError(ckptPath, "state", std::string("bad speaker checkpoint state (") + e.what() + ")");
     }
   }
-  if (o.batchSize % rk.size != 0)
-    throw InvalidArgument("speaker training: a batch of " + std::to_string(o.batchSize) + " cannot be split over " +
-                          std::to_string(rk.size) + " ranks: make --batch a multiple of the ranks");
+  requireBatchSplits("speaker training", o.batchSize);
   requireSameSettings("speaker train", o.model.toJson().dump() + "\nbatch " + std::to_string(o.batchSize) + " lr " +
                                            std::to_string(o.learningRate) + " seed " + std::to_string(o.seed) +
                                            " iterations " + std::to_string(o.iterations) + "\nout " + outDir +
@@ -206,17 +204,9 @@ SpeakerTrainSummary trainSpeaker(const SpeakerTrainOptions& oIn, const AgentWorl
   int it = startIter;
   s.iterations = startIter;
   while (it < o.iterations) {
-    if (o.maxMinutes > 0) {  // rank 0's clock decides for every rank
-      char stop = clock.seconds() > 60 * o.maxMinutes ? 1 : 0;
-      broadcastBytes(&stop, 1);
-      if (stop) break;
-    }
-    auto eps = batchOf(train, o.seed, it, o.batchSize, perm, permEpoch);
-    if (rk.size > 1) {  // this rank's slice of the batch
-      const size_t per = eps.size() / size_t(rk.size);
-      eps = std::vector<const agent::EnvEpisode*>(eps.begin() + std::ptrdiff_t(per * size_t(rk.rank)),
-                                                  eps.begin() + std::ptrdiff_t(per * size_t(rk.rank + 1)));
-    }
+    // Rank 0's clock decides for every rank.
+    if (o.maxMinutes > 0 && rankZeroSays(clock.seconds() > 60 * o.maxMinutes)) break;
+    const auto eps = rankRows(batchOf(train, o.seed, it, o.batchSize, perm, permEpoch));
     ++it;
     std::vector<const SpeakerPath*> batch;
     for (const auto* e : eps) batch.push_back(&paths[size_t(e - train.data())]);

@@ -249,9 +249,7 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
     config.maxMinutes = configIn.maxMinutes;
   }
 
-  if (configIn.batchSize % rk.size != 0)
-    throw InvalidArgument("training: a batch of " + std::to_string(configIn.batchSize) + " cannot be split over " +
-                          std::to_string(rk.size) + " ranks: make --batch a multiple of the ranks");
+  requireBatchSplits("training", configIn.batchSize);
   requireSameSettings("agent train", config.toJson().dump() + "\nout " + outDir + "\nresume " + std::to_string(resume) +
                                          "\ninit " + init + "\ntrain episodes " + std::to_string(data.train.size()) +
                                          "\nval episodes " + std::to_string(data.val.size()) + "\n");
@@ -355,17 +353,9 @@ TrainSummary trainAgent(const TrainConfig& configIn, const TrainData& data, cons
   model->train();
   int iter = startIter;
   for (; iter < config.iterations; ++iter) {
-    if (config.maxMinutes > 0) {  // rank 0's clock decides for every rank
-      char stop = clock.seconds() > config.maxMinutes * 60 ? 1 : 0;
-      broadcastBytes(&stop, 1);
-      if (stop) break;
-    }
-    auto batch = batchOf(data.train, config.seed, iter, config.batchSize, perm, permEpoch);
-    if (rk.size > 1) {  // this rank's slice of the batch
-      const size_t per = batch.size() / size_t(rk.size);
-      batch = std::vector<const agent::EnvEpisode*>(batch.begin() + std::ptrdiff_t(per * size_t(rk.rank)),
-                                                    batch.begin() + std::ptrdiff_t(per * size_t(rk.rank + 1)));
-    }
+    // Rank 0's clock decides for every rank.
+    if (config.maxMinutes > 0 && rankZeroSays(clock.seconds() > config.maxMinutes * 60)) break;
+    const auto batch = rankRows(batchOf(data.train, config.seed, iter, config.batchSize, perm, permEpoch));
     auto step = trainIteration(model, optim, config, data.world, batch, rng);
     RolloutResult& t = step.teacher;
     RolloutResult& s = step.sample;

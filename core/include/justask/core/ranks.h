@@ -9,6 +9,7 @@
 #include <exception>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "justask/core/error.h"
@@ -42,6 +43,12 @@ void finalizeRanks();
 
 /// Waits for every rank. Collective.
 void barrier();
+
+/// This rank's equal share [first, second) of `n` items in order (all of them for one process).
+std::pair<std::size_t, std::size_t> rankSlice(std::size_t n);
+
+/// Rank 0's `mine` on every rank (a decision made by rank 0's clock, say). Collective.
+bool rankZeroSays(bool mine);
 
 /// Sums `n` values over the ranks, in place on every rank (float summation in MPI's order).
 /// Collective.
