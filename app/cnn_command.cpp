@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "justask/core/ranks.h"
 #include "justask/agent/onnx_export.h"
 #include "justask/train/cnn_train.h"
 
@@ -36,7 +37,8 @@ void addCnnCommand(CLI::App& app) {
       << " --epochs " << o->epochs << " --batch " << o->batch << " --lr " << o->lr << " --crop " << o->trainCrop << " --seed " << o->seed;
     if (o->maxViewpointsPerScan) c << " --max-viewpoints " << o->maxViewpointsPerScan;
     o->command = c.str();
-    std::cout << train::formatCnnTrainResult(train::trainDefaultCnn(*o));
+    const auto r = train::trainDefaultCnn(*o);
+    if (ranks().rank == 0) std::cout << train::formatCnnTrainResult(r);  // mpirun: rank 0 speaks for the job
   });
 
   auto* check = cmd->add_subcommand("check", "Run the ONNX checker (libonnx) on a model file");

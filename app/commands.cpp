@@ -176,6 +176,7 @@ void addBenchCommand(CLI::App& app) {
   });
   addRenderBenchCommand(*bench);
   addFeatureBenchCommand(*bench);
+  addRanksBenchCommand(*bench);
   addTrainBenchCommand(*bench);
   addServeBenchCommand(*bench);
 }

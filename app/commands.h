@@ -27,6 +27,7 @@ void addBenchCommand(CLI::App& app);
 void addRenderBenchCommand(CLI::App& bench);
 /// `bench features`, added under the `bench` subcommand.
 void addFeatureBenchCommand(CLI::App& bench);
+void addRanksBenchCommand(CLI::App& bench);
 /// `bench train`, added under the `bench` subcommand.
 void addTrainBenchCommand(CLI::App& bench);
 void addRenderCommands(CLI::App& app);

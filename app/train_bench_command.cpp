@@ -18,7 +18,10 @@ void addTrainBenchCommand(CLI::App& bench) {
   cmd->add_option("--graphs", o->graphs, "Connectivity folder")->required();
   cmd->add_option("--vocab", o->vocab, "Vocabulary (train_vocab.txt)")->required();
   cmd->add_option("--tasks", o->tasks, "R2R task file (e.g. R2R_train.json)")->required();
-  cmd->add_option("--scans", o->scans, "Use the episodes of this many scans")->capture_default_str();
+  cmd->add_option("--scans", o->scans, "Use the episodes of this many scans (61: R2R's training scans)")
+      ->capture_default_str();
+  cmd->add_flag("--in-memory", [o](int64_t) { o->mapped = false; },
+                "Hold the random features in memory instead of a memory-mapped float32 HDF5 store");
   cmd->add_option("--batch", o->batch, "Batch size")->capture_default_str();
   cmd->add_option("--warmup", o->warmup, "Untimed iterations first")->capture_default_str();
   cmd->add_option("--iterations", o->iterations, "Timed iterations")->capture_default_str();

@@ -1,8 +1,15 @@
 #include "justask/bench/train_bench.h"
 
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <thread>
 #include <memory>
 #include <random>
 #include <set>
@@ -33,8 +40,10 @@ double procStatusMiB(const std::string& field) {
 
 std::string formatRow(const TrainBenchRow& r) {
   std::ostringstream s;
+  s.precision(9);
   s << "TRAINBENCH " << r.dim << " " << r.secondsPerIteration << " " << r.decoderSteps << " " << r.peakMiB << " "
-    << r.featureMiB << " " << r.trainingMiB;
+    << r.featureMiB << " " << r.trainingMiB << " " << r.minSeconds << " " << r.maxSeconds << " "
+    << r.cpuSecondsPerIteration << " " << r.peakAnonMiB;
   return s.str();
 }
 
@@ -42,7 +51,8 @@ TrainBenchRow parseRow(const std::string& line) {
   std::istringstream s(line);
   std::string tag;
   TrainBenchRow r;
-  s >> tag >> r.dim >> r.secondsPerIteration >> r.decoderSteps >> r.peakMiB >> r.featureMiB >> r.trainingMiB;
+  s >> tag >> r.dim >> r.secondsPerIteration >> r.decoderSteps >> r.peakMiB >> r.featureMiB >> r.trainingMiB >>
+      r.minSeconds >> r.maxSeconds >> r.cpuSecondsPerIteration >> r.peakAnonMiB;
   if (tag != "TRAINBENCH" || !s) throw FormatError("bench train child", "output", "unexpected line '" + line + "'");
   return r;
 }
@@ -64,6 +74,7 @@ TrainBenchRow runTrainBenchOne(const TrainBenchOptions& o, int dim) {
   if (dim > 0) {
     std::mt19937 rng(uint32_t(o.seed));
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    features::FeatureStore made;
     for (int s = 0; s < graphs->size(); ++s) {
       const auto& g = graphs->at(s);
       for (int v = 0; v < g.size(); ++v) {
@@ -72,8 +83,21 @@ TrainBenchRow runTrainBenchOne(const TrainBenchOptions& o, int dim) {
         f.viewpoint = g.viewpoint(v).id;
         f.data.resize(size_t(36) * size_t(dim));
         for (auto& x : f.data) x = u(rng);
-        store->put(std::move(f));
+        made.put(std::move(f));
       }
+    }
+    if (o.mapped) {
+      // As training reads a real store: written, then opened (mapped); the file unlinked at once
+      // (the mapping keeps it until the process ends).
+      const std::string file = (std::filesystem::temp_directory_path() /
+                                ("justask_train_bench_" + std::to_string(::getpid()) + ".h5"))
+                                   .string();
+      features::writeHdf5(made, file, features::Precision::Float32);
+      made = features::FeatureStore();
+      *store = features::readHdf5(file);
+      std::filesystem::remove(file);
+    } else {
+      *store = std::move(made);
     }
   }
   train::TrainData data;
@@ -92,10 +116,38 @@ TrainBenchRow runTrainBenchOne(const TrainBenchOptions& o, int dim) {
   r.dim = dim;
   r.featureMiB = double(store->size()) * 36.0 * dim * 4.0 / (1024.0 * 1024.0);
   const double before = procStatusMiB("VmRSS");
-  const auto t = train::timeTrainingIterations(c, data, o.warmup, o.iterations);
-  r.secondsPerIteration = t.secondsPerIteration;
+  // The peak of the anonymous memory (the kernel keeps no high-water mark of it): sampled.
+  std::atomic<bool> done{false};
+  double peakAnon = procStatusMiB("RssAnon");
+  std::thread sampler([&] {
+    while (!done.load()) {
+      peakAnon = std::max(peakAnon, procStatusMiB("RssAnon"));
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
+  train::TrainTiming t;
+  try {
+    t = train::timeTrainingIterations(c, data, o.warmup, o.iterations);
+  } catch (...) {
+    done = true;
+    sampler.join();
+    throw;
+  }
+  done = true;
+  sampler.join();
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+  };
+  r.secondsPerIteration = median(t.wallSeconds);
+  r.cpuSecondsPerIteration = median(t.cpuSeconds);
+  if (!t.wallSeconds.empty()) {
+    r.minSeconds = *std::min_element(t.wallSeconds.begin(), t.wallSeconds.end());
+    r.maxSeconds = *std::max_element(t.wallSeconds.begin(), t.wallSeconds.end());
+  }
   r.decoderSteps = t.meanDecoderSteps;
   r.peakMiB = procStatusMiB("VmHWM");
+  r.peakAnonMiB = std::max(peakAnon, procStatusMiB("RssAnon"));
   r.trainingMiB = r.peakMiB - before;
   return r;
 }
@@ -107,7 +159,8 @@ BenchReport runTrainBench(const TrainBenchOptions& o) {
   const char* wait = std::getenv("OMP_WAIT_POLICY");
   report.setting("threads", std::to_string(o.threads) + " (torch and OpenBLAS; OMP_WAIT_POLICY " +
                                 (wait != nullptr ? std::string(wait) : std::string("unset")) + ")");
-  report.setting("scans", std::to_string(o.scans));
+  report.setting("scans", std::to_string(o.scans) + " (random features for every viewpoint, " +
+                              (o.mapped ? "a float32 HDF5 store, memory-mapped" : "held in memory") + ")");
   report.setting("iterations timed", std::to_string(o.iterations) + " (after " + std::to_string(o.warmup) + " warm-up)");
   report.setting("BLAS kernels", blasDescription() + " (justask doctor; JUSTASK_BLAS=keep keeps OPENBLAS_CORETYPE)");
   report.setting("model", "EnvDrop sizes: embedding 256, BiLSTM 2x256, decoder 512, action 64, dropout 0.5/0.3");
@@ -115,7 +168,8 @@ BenchReport runTrainBench(const TrainBenchOptions& o) {
     std::ostringstream cmd;
     cmd << "'" << o.self << "' bench train --only " << dim << " --graphs '" << o.graphs << "' --vocab '" << o.vocab
         << "' --tasks '" << o.tasks << "' --scans " << o.scans << " --batch " << o.batch << " --warmup " << o.warmup
-        << " --iterations " << o.iterations << " --threads " << o.threads << " --seed " << o.seed;
+        << " --iterations " << o.iterations << " --threads " << o.threads << " --seed " << o.seed
+        << (o.mapped ? "" : " --in-memory");
     std::unique_ptr<FILE, int (*)(FILE*)> p(popen(cmd.str().c_str(), "r"), pclose);
     if (!p) throw IoError("bench train: cannot run " + cmd.str());
     std::string out;
@@ -127,11 +181,22 @@ BenchReport runTrainBench(const TrainBenchOptions& o) {
     if (pos == std::string::npos) throw FormatError("bench train child", "output", out);
     const TrainBenchRow r = parseRow(out.substr(pos, out.find('\n', pos) - pos));
     const std::string name = dim == 0 ? "blind" : std::to_string(dim) + "-d";
+    auto f3 = [](double v) {
+      char b[32];
+      std::snprintf(b, sizeof b, "%.3f", v);
+      return std::string(b);
+    };
     report.add(name + " s/iteration", r.secondsPerIteration, "s",
-               "decoder steps per episode " + std::to_string(r.decoderSteps).substr(0, 4));
+               "median of " + std::to_string(o.iterations) + " (range " + f3(r.minSeconds) + "-" + f3(r.maxSeconds) +
+                   "); CPU " + f3(r.cpuSecondsPerIteration) + " s; decoder steps per episode " +
+                   std::to_string(r.decoderSteps).substr(0, 4));
     report.add(name + " iterations/s", r.secondsPerIteration > 0 ? 1.0 / r.secondsPerIteration : 0, "it/s");
     report.add(name + " peak memory", r.peakMiB, "MiB",
-               "feature store " + std::to_string(int(r.featureMiB)) + " MiB; training " + std::to_string(int(r.trainingMiB)) + " MiB");
+               "resident, with the store's pages read; feature store " + std::to_string(int(r.featureMiB)) +
+                   " MiB; training " + std::to_string(int(r.trainingMiB)) + " MiB");
+    report.add(name + " peak anonymous memory", r.peakAnonMiB, "MiB",
+               o.mapped ? "what the OS cannot page out to the store file (sampled every 20 ms)"
+                        : "the store held in memory (sampled every 20 ms)");
   }
   return report;
 }

@@ -8,7 +8,8 @@ same bytes, nothing lost or duplicated; ranks given other settings stop before a
 message naming the rank and the setting; a rank that fails is named in the error.
 
   scripts/mpi_check.py --justask build/app/justask        # ctest `mpi_jobs`
-  scripts/mpi_check.py --justask build/app/justask --bench  # + the scaling figures (1 and 2 ranks)
+
+The scaling figures: `justask bench ranks` (docs/SCALING.md).
 """
 
 import argparse
@@ -104,6 +105,19 @@ def same_csv_but_seconds(a, b):
     return all(x[:col] + x[col + 1:] == y[:col] + y[col + 1:] for x, y in zip(ra, rb))
 
 
+def one_and_two_ranks(cmd, prefix):
+    """An experiment run by one process and by 2 ranks (--runs PREFIX<name>, --out ....json):
+    each one's results without wall-time fields, and the 2-rank run's process."""
+    results = {}
+    for name, ranks in (("one", 1), ("two", 2)):
+        out = prefix + name
+        c = cmd + ["--runs", out, "--out", out + ".json"]
+        p = run(mpirun(2, *c) if ranks > 1 else c)
+        with open(out + ".json") as f:
+            results[name] = strip_seconds(json.load(f))
+    return results, p
+
+
 def records_in(log_path):
     try:
         return os.path.getsize(log_path)
@@ -114,7 +128,6 @@ def records_in(log_path):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--justask", required=True)
-    ap.add_argument("--bench", action="store_true", help="also time 1 and 2 ranks on a larger dataset")
     a = ap.parse_args()
     if not shutil.which("mpirun"):
         fail("mpirun is missing (scripts/install-deps.sh installs openmpi-bin)")
@@ -123,7 +136,7 @@ def main():
     t0 = time.time()
     try:
         ds = os.path.join(work, "ds")
-        run([j, "dataset", "generate", "--out", ds, "--houses", "3", "--unseen", "2", "--paths", "2", "--seed", "5"])
+        run([j, "dataset", "generate", "--out", ds, "--houses", "3", "--unseen", "2", "--paths", "6", "--seed", "5"])
         view = ["--width", "48", "--height", "36"]
 
         # 1. Same bytes as one process.
@@ -294,15 +307,14 @@ def main():
                os.path.join(work, "one.h5"), "--tasks", os.path.join(ds, "tasks", "R2R_val_seen.json"),
                "--ask-rewards", "0.1,0.3", "--base", os.path.join(runs["one"], "last.pt"), "--train-tasks",
                os.path.join(ds, "tasks", "R2R_train.json"), "--iterations", "3"]
-        results = {}
-        for name, ranks in (("one", 1), ("two", 2)):
-            out = os.path.join(work, "exp_" + name)
-            cmd = exp + ["--runs", out, "--out", out + ".json"]
-            p = run(mpirun(2, *cmd) if ranks > 1 else cmd)
-            with open(out + ".json") as f:
-                results[name] = strip_seconds(json.load(f))
-            if ranks > 1 and p.stdout.count("results:") != 1:
-                fail("experiment asa: rank 0 alone should report:\n" + p.stdout)
+        results, p = one_and_two_ranks(exp, os.path.join(work, "exp_"))
+        if p.stdout.count("results:") != 1:
+            fail("experiment asa: rank 0 alone should report:\n" + p.stdout)
+        # One bar for the spread runs (rank 0's), none of the runs' own bars.
+        bars = [l for l in p.stderr.splitlines() if "] " in l and "/s" in l]
+        spread = [l for l in bars if l.startswith("experiment asa: 2 runs over 2 ranks [")]
+        if not spread or spread[-1].split("] ")[1].split()[0] != "2/2" or any(l.startswith("train") for l in bars):
+            fail("experiment asa: one progress bar of the runs expected on rank 0:\n" + p.stderr)
         if json.dumps(results["one"]["rows"], sort_keys=True) != json.dumps(results["two"]["rows"], sort_keys=True):
             fail("experiment asa: 2 ranks gave other rows than one process:\n%s\n%s" % (results["one"]["rows"],
                                                                                     results["two"]["rows"]))
@@ -322,46 +334,116 @@ def main():
             fail("experiment asa: disagreeing ranks: exit %d\n%s" % (p.returncode, p.stderr))
         log("experiment asa: disagreeing ranks stopped before training: %s" % justask_line(p.stderr))
 
-        if a.bench:
-            bench(j, work)
+        # Human-guided exploration's fine-tuning runs spread over the ranks: the rows of one
+        # process (the shipped agents on the dataset's unseen houses, a speaker of 2 iterations).
+        assets = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "assets", "agents")
+        pvocab = os.path.join(assets, "procedural_vocab.txt")
+        unseen = os.path.join(ds, "tasks", "R2R_val_unseen.json")
+        spk = os.path.join(work, "exp_speaker")
+        run([j, "speaker", "train", "--graphs", os.path.join(ds, "connectivity"), "--vocab", pvocab, "--features",
+             os.path.join(work, "one.h5"), "--train", unseen, "--out", spk, "--iterations", "2", "--hidden", "32",
+             "--word-embedding", "16", "--quiet", "--threads", "1"])
+        explore = [j, "experiment", "exploration", "--graphs", os.path.join(ds, "connectivity"), "--vocab", pvocab,
+                   "--features", os.path.join(work, "one.h5"), "--tasks", unseen, "--base",
+                   os.path.join(assets, "procedural_base.pt"), "--asa", os.path.join(assets, "procedural_asa.pt"),
+                   "--speaker", os.path.join(spk, "best.pt"), "--sizes", "2,4", "--iterations", "2", "--threads", "1"]
+        results, _ = one_and_two_ranks(explore, os.path.join(work, "explore_"))
+        rows = {n: json.dumps(results[n]["rows"], sort_keys=True) for n in ("one", "two")}
+        if rows["one"] != rows["two"] or len(results["one"]["rows"]) != 5:
+            fail("experiment exploration: 2 ranks gave other rows than one process:\n%s\n%s" % (rows["one"],
+                                                                                             rows["two"]))
+        log("experiment exploration: 4 fine-tuning runs spread over 2 ranks = one process (5 rows)")
+
+        # 7. The CNN: 2 ranks x 4 views = 1 process x 8 (batch norm over both ranks' rows), the
+        # views rendered by both ranks; a 2-rank run killed after an epoch resumed by one process.
+        cnn_one = cnn_train(j, ds, work, "one", 1)
+        cnn_two = cnn_train(j, ds, work, "two", 2)
+        worst = compare_cnn(cnn_one, cnn_two, "2 ranks")
+        killed = os.path.join(work, "cnn_killed.onnx")
+        cmd = mpirun(2, *cnn_command(j, ds, killed))
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        ckpt = killed[:-5] + ".checkpoint.pt"
+        deadline = time.time() + 300
+        while time.time() < deadline and proc.poll() is None and not os.path.exists(ckpt):
+            time.sleep(0.02)
+        pids = rank_pids(killed, 0) + rank_pids(killed, 1)
+        if proc.poll() is not None or not pids:
+            proc.communicate()
+            fail("cnn train: the job ended before it could be killed")
+        for pid in pids:
+            os.kill(pid, signal.SIGKILL)
+        proc.communicate(timeout=120)
+        if os.path.exists(killed):
+            fail("cnn train: a model was written although the job was killed")
+        run(cnn_command(j, ds, killed) + ["--resume"])
+        worst = max(worst, compare_cnn(cnn_one, killed, "killed with 2 ranks, resumed by 1"))
+        log("cnn train: 2 ranks x batch 4 = 1 process x batch 8, and killed with 2 ranks after an epoch and resumed "
+            "by 1 (worst relative difference of the epochs' losses %.1e, tolerance 1e-4)" % worst)
+
+        # The scaling bench runs (its figures: docs/SCALING.md), small.
+        bj = os.path.join(work, "bench.json")
+        run([j, "bench", "ranks", "--dataset", ds, "--width", "48", "--height", "36", "--batch", "8", "--hidden", "32",
+             "--iterations", "3", "--json", bj])
+        figures = {f["name"]: f for f in json.load(open(bj))["figures"]}
+        for name in ("features 1 rank(s)", "features 2 rank(s)", "agent train 1 rank(s)", "agent train 2 rank(s)"):
+            if name not in figures or not figures[name]["value"] > 0:
+                fail("bench ranks: no figure '%s' in %s" % (name, sorted(figures)))
+        if "same bytes as one process" not in figures["features 2 rank(s)"]["note"]:
+            fail("bench ranks: the 2-rank store should have one process's bytes: " + str(figures["features 2 rank(s)"]))
+        log("bench ranks: runs (features %.1f / %.1f viewpoints/s, training %.3f / %.3f s/iteration at 1 / 2 ranks)"
+            % (figures["features 1 rank(s)"]["value"], figures["features 2 rank(s)"]["value"],
+               figures["agent train 1 rank(s)"]["value"], figures["agent train 2 rank(s)"]["value"]))
     finally:
         shutil.rmtree(work, ignore_errors=True)
     log("mpi_check: ok in %.0f s" % (time.time() - t0))
 
 
-def bench(j, work):
-    """Viewpoints/s of features and render-dataset with 1 and 2 ranks (a bigger dataset)."""
-    ds = os.path.join(work, "bench_ds")
-    run([j, "dataset", "generate", "--out", ds, "--houses", "6", "--unseen", "2", "--paths", "2", "--seed", "9"])
-    for name, args in (("features", ["features", "--dataset", ds, "--threads", "1"]),
-                       ("render-dataset", ["render-dataset", "--dataset", ds])):
-        for ranks in (1, 2):
-            out = os.path.join(work, "bench_%s_%d" % (name, ranks)) + (".h5" if name == "features" else "")
-            cmd = [j] + args + ["--out", out]
-            if ranks > 1:
-                cmd = mpirun(ranks, *cmd)
-            t = time.time()
-            p = run(cmd)
-            secs = time.time() - t
-            n = int(p.stdout.split(" viewpoints")[0].split()[-1])
-            log("bench %-15s %d rank(s): %4d viewpoints in %6.1f s = %6.1f viewpoints/s (mpirun start included)"
-                % (name, ranks, n, secs, n / secs))
-    # Training: batch 32 of EnvDrop's 512 hidden on the features above; one rank with 2 threads
-    # against 2 ranks with one each (median seconds per iteration after 5 warm-up iterations).
-    vocab = os.path.join(work, "bench_vocab.txt")
-    run([j, "vocab", "--tasks", os.path.join(ds, "tasks", "R2R_train.json"), "--min-count", "1", "--out", vocab])
-    train = ["agent", "train", "--graphs", os.path.join(ds, "connectivity"), "--vocab", vocab, "--features",
-             os.path.join(work, "bench_features_1.h5"), "--train", os.path.join(ds, "tasks", "R2R_train.json"),
-             "--batch", "32", "--iterations", "25", "--quiet"]
-    for ranks in (1, 2):
-        out = os.path.join(work, "bench_train_%d" % ranks)
-        cmd = [j] + train + ["--threads", str(2 // ranks), "--out", out]
-        run(mpirun(ranks, *cmd) if ranks > 1 else cmd)
-        with open(os.path.join(out, "log.jsonl")) as f:
-            t = [json.loads(line)["seconds"] for line in f]
-        steps = sorted(b - a for a, b in zip(t[5:], t[6:]))
-        log("bench agent train     %d rank(s): batch 32, median %.3f s/iteration (%d thread(s) per rank)"
-            % (ranks, steps[len(steps) // 2], 2 // ranks))
+def cnn_command(j, ds, out):
+    return [j, "cnn", "train", "--dataset", ds, "--out", out, "--views", "8", "--epochs", "4", "--batch", "8",
+            "--max-viewpoints", "8", "--crop", "160", "--threads", "1", "--seed", "3", "--lr", "0.0005"]
+
+
+def cnn_train(j, ds, work, name, ranks):
+    out = os.path.join(work, "cnn_%s.onnx" % name)
+    cmd = cnn_command(j, ds, out)
+    p = run(mpirun(ranks, *cmd) if ranks > 1 else cmd)
+    if p.stdout.count("default CNN:") != 1:
+        fail("cnn train: rank 0 alone should report:\n" + p.stdout)
+    return out
+
+
+def compare_cnn(a, b, what):
+    """The worst relative difference of two trained CNNs' loss curves (each epoch's mean loss;
+    float summation order only: fails above 1e-4); their unseen scores within 0.02 and their
+    weights within 1% of each tensor's largest (Adam's first steps turn gradients near zero,
+    which the summation order flips in sign, into steps of the learning rate)."""
+    import numpy
+    import onnx
+    from onnx import numpy_helper
+    ja, jb = (json.load(open(x[:-5] + ".json")) for x in (a, b))
+    la, lb = ja["training"]["epoch_mean_losses"], jb["training"]["epoch_mean_losses"]
+    if len(la) != len(lb) or not la:
+        fail("cnn train (%s): %d epoch losses against one process's %d" % (what, len(lb), len(la)))
+    worst = 0.0
+    for k, (x, y) in enumerate(zip(la, lb)):
+        worst = max(worst, abs(x - y) / abs(x))
+        if abs(x - y) > 1e-4 * abs(x):
+            fail("cnn train (%s): epoch %d loss %.9g against one process's %.9g" % (what, k + 1, y, x))
+    for k in ("room_top1", "objects_micro_f1"):
+        if abs(ja["accuracy_unseen"][k] - jb["accuracy_unseen"][k]) > 0.02:
+            fail("cnn train (%s): unseen %s %.4f against one process's %.4f"
+                 % (what, k, jb["accuracy_unseen"][k], ja["accuracy_unseen"][k]))
+    wa = {t.name: numpy_helper.to_array(t) for t in onnx.load(a).graph.initializer}
+    wb = {t.name: numpy_helper.to_array(t) for t in onnx.load(b).graph.initializer}
+    if sorted(wa) != sorted(wb):
+        fail("cnn train (%s): other tensors than one process's" % what)
+    for name, x in wa.items():
+        if x.dtype.kind != "f":
+            continue
+        d = float(numpy.abs(x - wb[name]).max()) / max(float(numpy.abs(x).max()), 1e-12)
+        if d > 1e-2:
+            fail("cnn train (%s): weights %s differ by %.2e of their largest value" % (what, name, d))
+    return worst
 
 
 if __name__ == "__main__":

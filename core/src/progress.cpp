@@ -6,8 +6,23 @@
 
 namespace justask {
 
+namespace {
+bool g_quiet = false;
+std::function<void()> g_tick;
+}  // namespace
+
+QuietProgressBars::QuietProgressBars(std::function<void()> tick) : savedQuiet_(g_quiet), savedTick_(std::move(g_tick)) {
+  g_quiet = true;
+  g_tick = std::move(tick);
+}
+
+QuietProgressBars::~QuietProgressBars() {
+  g_quiet = savedQuiet_;
+  g_tick = std::move(savedTick_);
+}
+
 ProgressBar::ProgressBar(std::string label, size_t total, bool enabled)
-    : label_(std::move(label)), total_(total), enabled_(enabled), tty_(::isatty(2) != 0) {}
+    : label_(std::move(label)), total_(total), enabled_(enabled && !g_quiet), quiet_(g_quiet), tty_(::isatty(2) != 0) {}
 
 ProgressBar::~ProgressBar() {
   if (!finished_) finish();
@@ -15,6 +30,7 @@ ProgressBar::~ProgressBar() {
 
 void ProgressBar::update(size_t done) {
   done_ = done;
+  if (quiet_ && g_tick) g_tick();
   if (!enabled_) return;
   const double now = clock_.seconds();
   if (tty_) {

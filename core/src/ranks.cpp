@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "justask/core/error.h"
+#include "justask/core/progress.h"
 
 #ifdef JUSTASK_HAVE_MPI
 // The C API only (Open MPI and MPICH would pull in their deprecated C++ bindings).
@@ -133,19 +134,20 @@ bool rankZeroSays(bool mine) {
 std::vector<std::string> allGather(const std::string& mine) {
   if (g_ranks.size == 1) return {mine};
 #ifdef JUSTASK_HAVE_MPI
+  // Any size (a rank's share of rendered views can pass MPI's int counts): the lengths first,
+  // then each rank's bytes broadcast from it in pieces.
   const int n = g_ranks.size;
-  const int len = int(mine.size());
-  std::vector<int> lens(static_cast<size_t>(n)), offsets(static_cast<size_t>(n));
-  MPI_Allgather(&len, 1, MPI_INT, lens.data(), 1, MPI_INT, MPI_COMM_WORLD);
-  int total = 0;
+  unsigned long long len = mine.size();
+  std::vector<unsigned long long> lens(static_cast<size_t>(n));
+  MPI_Allgather(&len, 1, MPI_UNSIGNED_LONG_LONG, lens.data(), 1, MPI_UNSIGNED_LONG_LONG, MPI_COMM_WORLD);
+  std::vector<std::string> out(static_cast<size_t>(n));
   for (int r = 0; r < n; ++r) {
-    offsets[size_t(r)] = total;
-    total += lens[size_t(r)];
+    std::string& s = out[size_t(r)];
+    if (r == g_ranks.rank) s = mine;
+    else s.assign(size_t(lens[size_t(r)]), '\0');
+    for (std::size_t at = 0; at < s.size(); at += kPiece)
+      MPI_Bcast(s.data() + at, int(std::min(kPiece, s.size() - at)), MPI_CHAR, r, MPI_COMM_WORLD);
   }
-  std::string all(size_t(total), '\0');
-  MPI_Allgatherv(mine.data(), len, MPI_CHAR, all.data(), lens.data(), offsets.data(), MPI_CHAR, MPI_COMM_WORLD);
-  std::vector<std::string> out;
-  for (int r = 0; r < n; ++r) out.push_back(all.substr(size_t(offsets[size_t(r)]), size_t(lens[size_t(r)])));
   return out;
 #else
   return {mine};
@@ -192,25 +194,54 @@ LocalRanks::LocalRanks() : saved_(g_ranks) { g_ranks = RankInfo{}; }
 LocalRanks::~LocalRanks() { g_ranks = saved_; }
 
 void spreadOverRanks(const std::string& job, const std::string& settings, std::size_t count,
-                     const std::function<void(std::size_t)>& run) {
+                     const std::function<void(std::size_t)>& run, bool progress) {
   requireSameSettings(job, settings);
   const RankInfo me = g_ranks;
   std::exception_ptr failure;
-  try {
-    LocalRanks alone;
-    for (std::size_t k = std::size_t(me.rank); k < count; k += std::size_t(me.size)) run(k);
-  } catch (...) {
-    failure = std::current_exception();
+  if (me.size == 1) {
+    try {
+      for (std::size_t k = 0; k < count; ++k) run(k);
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    agreeOnOutcome(job, failure);
+    return;
   }
+  // One bar on rank 0 for the whole job: the runs finished on every rank, redrawn whenever a
+  // run's own (silenced) bar moves on rank 0.
+  RankProgress done;
+  ProgressBar bar(job + ": " + std::to_string(count) + " runs over " + std::to_string(me.size) + " ranks", count,
+                  progress && me.rank == 0);
+  {
+    QuietProgressBars quiet([&] {
+      if (me.rank == 0) bar.update(std::size_t(done.total()));
+    });
+    try {
+      for (std::size_t k = std::size_t(me.rank); k < count; k += std::size_t(me.size)) {
+        {
+          LocalRanks alone;
+          run(k);
+        }
+        done.add(1);
+        if (me.rank == 0) bar.update(std::size_t(done.total()));
+      }
+    } catch (...) {
+      failure = std::current_exception();
+    }
+  }
+  done.finish();
+  bar.update(std::size_t(done.total()));
+  if (!failure) bar.finish();
   agreeOnOutcome(job, failure);
 }
 
+RankProgress::RankProgress() : world_(g_ranks) {}
 RankProgress::~RankProgress() = default;
 
 void RankProgress::add(std::int64_t n) {
   own_ += n;
 #ifdef JUSTASK_HAVE_MPI
-  if (g_ranks.size > 1 && g_ranks.rank != 0) {
+  if (world_.size > 1 && world_.rank != 0) {
     long long v = n;
     MPI_Send(&v, 1, MPI_LONG_LONG, 0, kProgressTag, MPI_COMM_WORLD);
     ++sent_;
@@ -220,7 +251,7 @@ void RankProgress::add(std::int64_t n) {
 
 std::int64_t RankProgress::total() {
 #ifdef JUSTASK_HAVE_MPI
-  if (g_ranks.size > 1 && g_ranks.rank == 0 && !finished_) {
+  if (world_.size > 1 && world_.rank == 0 && !finished_) {
     for (;;) {
       int flag = 0;
       MPI_Status st;
@@ -239,10 +270,10 @@ std::int64_t RankProgress::total() {
 void RankProgress::finish() {
   if (finished_) return;
 #ifdef JUSTASK_HAVE_MPI
-  if (g_ranks.size > 1) {
+  if (world_.size > 1) {
     long long sent = sent_, all = 0;
     MPI_Reduce(&sent, &all, 1, MPI_LONG_LONG, MPI_SUM, 0, MPI_COMM_WORLD);
-    if (g_ranks.rank == 0) {
+    if (world_.rank == 0) {
       (void)total();
       while (received_ < all) {
         long long v = 0;

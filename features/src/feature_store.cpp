@@ -3,6 +3,7 @@
 
 #include <fcntl.h>
 #include <hdf5.h>
+#include <immintrin.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -157,7 +158,7 @@ bool base64Decode(std::string_view s, unsigned char* out, std::string& error) {
 
 class MappedFile {
  public:
-  explicit MappedFile(const std::string& path) {
+  explicit MappedFile(const std::string& path, int advice = MADV_SEQUENTIAL) {
     fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd_ < 0) throw IoError("cannot open " + path + ": " + std::strerror(errno));
     struct stat st;
@@ -174,7 +175,7 @@ class MappedFile {
         ::close(fd_);
         throw IoError("cannot map " + path + ": " + std::strerror(err));
       }
-      ::madvise(p, size_, MADV_SEQUENTIAL);
+      ::madvise(p, size_, advice);
       data_ = static_cast<const char*>(p);
     }
   }
@@ -185,6 +186,7 @@ class MappedFile {
   MappedFile(const MappedFile&) = delete;
   MappedFile& operator=(const MappedFile&) = delete;
   std::string_view view() const { return {data_ ? data_ : "", size_}; }
+  std::size_t size() const { return size_; }
 
  private:
   int fd_ = -1;
@@ -311,6 +313,41 @@ std::uint16_t floatToHalf(float f) {
   return static_cast<std::uint16_t>(sign | h);
 }
 
+// half bits -> float, exactly (every half is a float): a table of the 65,536 values, made once.
+const float* halfTable() {
+  static const std::vector<float> table = [] {
+    std::vector<float> t(65536);
+    for (std::uint32_t h = 0; h < 65536; ++h) {
+      const std::uint32_t sign = (h & 0x8000u) << 16, exp = (h >> 10) & 0x1Fu, mant = h & 0x3FFu;
+      float v;
+      if (exp == 0) {
+        v = std::ldexp(float(mant), -24);  // zero and subnormals
+      } else if (exp == 31) {
+        v = mant ? std::numeric_limits<float>::quiet_NaN() : std::numeric_limits<float>::infinity();
+      } else {
+        v = std::ldexp(float(mant | 0x400u), int(exp) - 25);
+      }
+      std::uint32_t bits;
+      std::memcpy(&bits, &v, 4);
+      bits |= sign;
+      std::memcpy(&t[h], &bits, 4);
+    }
+    return t;
+  }();
+  return table.data();
+}
+
+/// Whether a file type is IEEE half precision (either byte order): read raw and converted here,
+/// HDF5's own soft conversion of a user-defined float type being 100 times slower.
+bool isIeeeHalf(hid_t t) {
+  if (H5Tget_class(t) != H5T_FLOAT || H5Tget_size(t) != 2) return false;
+  std::size_t spos = 0, epos = 0, esize = 0, mpos = 0, msize = 0;
+  if (H5Tget_fields(t, &spos, &epos, &esize, &mpos, &msize) < 0) return false;
+  const H5T_order_t order = H5Tget_order(t);
+  return spos == 15 && epos == 10 && esize == 5 && mpos == 0 && msize == 10 && H5Tget_ebias(t) == 15 &&
+         H5Tget_norm(t) == H5T_NORM_IMPLIED && (order == H5T_ORDER_LE || order == H5T_ORDER_BE);
+}
+
 void writeStringAttr(hid_t obj, const char* name, const std::string& value) {
   H5Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
   H5Tset_size(type.get(), std::max<std::size_t>(value.size(), 1));
@@ -396,12 +433,12 @@ const ViewpointFeatures& FeatureStore::entry(const std::string& scan,
 }
 
 const float* FeatureStore::get(const std::string& scan, const std::string& viewpoint) const {
-  return entry(scan, viewpoint).data.data();
+  return entry(scan, viewpoint).values();
 }
 
 void FeatureStore::put(ViewpointFeatures features) {
   const std::string k = key(features.scan, features.viewpoint);
-  const std::size_t n = features.data.size();
+  const std::size_t n = features.size();
   if (dim_ == 0) {
     if (n == 0 || n % kViews != 0)
       throw InvalidArgument("features of '" + k + "': " + std::to_string(n) +
@@ -415,7 +452,10 @@ void FeatureStore::put(ViewpointFeatures features) {
                           std::to_string(kViews * static_cast<std::size_t>(dim_)) +
                           " (the store's D is " + std::to_string(dim_) + ")");
   }
-  entries_[k] = std::move(features);
+  auto [it, added] = entries_.try_emplace(k);
+  if (!added && it->second.shared && it->second.inFile) --mappedEntries_;
+  if (features.shared && features.inFile) ++mappedEntries_;
+  it->second = std::move(features);
 }
 
 std::vector<std::string> FeatureStore::keys() const {
@@ -556,8 +596,7 @@ void writeTsv(const FeatureStore& store, const std::string& path) {
     row += '\t';
     appendNumber(row, vf.vfov);
     row += '\t';
-    base64Append(row, reinterpret_cast<const unsigned char*>(vf.data.data()),
-                 vf.data.size() * sizeof(float));
+    base64Append(row, reinterpret_cast<const unsigned char*>(vf.values()), vf.size() * sizeof(float));
     row += "\r\n";
     file.write(row.data(), row.size());
   }
@@ -576,6 +615,90 @@ constexpr hsize_t kMaxHdf5Compression = 64;
 }  // namespace
 
 namespace {
+/// Where a dataset's values lie in its file when they can be read there (contiguous, no filters,
+/// no external files, allocated, as many bytes as declared); HADDR_UNDEF otherwise.
+haddr_t inPlaceOffset(hid_t ds, hsize_t bytes) {
+  H5Handle dcpl(H5Dget_create_plist(ds), H5Pclose);
+  if (!dcpl.ok() || H5Pget_layout(dcpl.get()) != H5D_CONTIGUOUS || H5Pget_nfilters(dcpl.get()) != 0 ||
+      H5Pget_external_count(dcpl.get()) != 0)
+    return HADDR_UNDEF;
+  if (H5Dget_storage_size(ds) != bytes) return HADDR_UNDEF;
+  return H5Dget_offset(ds);
+}
+
+/// Anonymous memory for many entries' values, in huge pages where the system gives them (a
+/// page fault per 4 KiB costs more than converting the values in it on a virtual machine).
+class ValueBuffer {
+ public:
+  explicit ValueBuffer(std::size_t floats) : bytes_(std::max<std::size_t>(floats, 1) * sizeof(float)) {
+    void* p = ::mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) throw IoError("cannot take " + std::to_string(bytes_) + " bytes for feature values");
+    ::madvise(p, bytes_, MADV_HUGEPAGE);
+    data_ = static_cast<float*>(p);
+  }
+  ~ValueBuffer() { ::munmap(data_, bytes_); }
+  ValueBuffer(const ValueBuffer&) = delete;
+  ValueBuffer& operator=(const ValueBuffer&) = delete;
+  float* data() { return data_; }
+
+ private:
+  std::size_t bytes_;
+  float* data_ = nullptr;
+};
+
+__attribute__((target("avx,f16c"))) void halvesToFloatsF16c(const std::uint16_t* in, float* out, std::size_t n) {
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8)
+    _mm256_storeu_ps(out + i, _mm256_cvtph_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in + i))));
+  for (; i < n; ++i) out[i] = _cvtsh_ss(in[i]);
+}
+
+/// Little-endian half bits -> floats, exactly: the CPU's F16C conversion where it has one, else
+/// the table.
+void halvesToFloats(const std::uint16_t* in, float* out, std::size_t n, const float* table) {
+  static const bool f16c = __builtin_cpu_supports("f16c") && __builtin_cpu_supports("avx");
+  if (f16c) return halvesToFloatsF16c(in, out, n);
+  for (std::size_t i = 0; i < n; ++i) out[i] = table[in[i]];
+}
+
+/// IEEE half values of contiguous datasets (at byte offsets of `path`), read in large blocks
+/// and converted into one buffer that `store` keeps; each entry then added to the store.
+template <typename Half>
+void convertHalves(const std::string& path, std::vector<Half>& halves, std::size_t count, FeatureStore& store) {
+  auto buffer = std::make_shared<ValueBuffer>(halves.size() * count);
+  store.keepAlive(buffer);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw IoError("cannot open " + path + ": " + std::strerror(errno));
+  std::vector<std::uint16_t> raw(count);
+  const float* table = halfTable();
+  float* out = buffer->data();
+  try {
+    for (Half& h : halves) {
+      std::size_t done = 0;
+      char* dst = reinterpret_cast<char*>(raw.data());
+      while (done < count * 2) {
+        const ssize_t n = ::pread(fd, dst + done, count * 2 - done, off_t(h.at + done));
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0)
+          throw IoError(path + ": cannot read the float16 values of '" + FeatureStore::key(h.vf.scan, h.vf.viewpoint) +
+                        "'" + (n < 0 ? std::string(": ") + std::strerror(errno) : std::string(" (file ends)")));
+        done += std::size_t(n);
+      }
+      if (h.swap)
+        for (auto& v : raw) v = std::uint16_t((v >> 8) | (v << 8));
+      halvesToFloats(raw.data(), out, count, table);
+      h.vf.shared = out;
+      h.vf.sharedCount = count;
+      store.put(std::move(h.vf));
+      out += count;
+    }
+  } catch (...) {
+    ::close(fd);
+    throw;
+  }
+  ::close(fd);
+}
+
 // values=false: the structure only (names, shapes, types, attributes), no values read.
 FeatureStore readHdf5Direct(const std::string& path, bool values) {
   QuietHdf5 quiet;
@@ -590,6 +713,13 @@ FeatureStore readHdf5Direct(const std::string& path, bool values) {
 
   FeatureStore store;
   hsize_t dim = 0;
+  std::shared_ptr<MappedFile> mapping;  // made at the first dataset read in place
+  struct Half {
+    ViewpointFeatures vf;
+    haddr_t at;
+    bool swap;
+  };
+  std::vector<Half> halves;
   for (const std::string& name : names) {
     const std::string where = "dataset '" + name + "'";
     H5Handle obj(H5Oopen(file.get(), name.c_str(), H5P_DEFAULT), H5Oclose);
@@ -643,11 +773,35 @@ FeatureStore readHdf5Direct(const std::string& path, bool values) {
     readScalarAttr(ds, "image_h", H5T_NATIVE_INT, vf.imageH);
     readScalarAttr(ds, "vfov", H5T_NATIVE_DOUBLE, vf.vfov);
     if (!values) continue;
-    vf.data.resize(static_cast<std::size_t>(kViews) * dim);
-    if (H5Dread(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, vf.data.data()) < 0)
-      throw FormatError(path, where, "cannot read the values as float32");
+    const std::size_t count = static_cast<std::size_t>(kViews) * dim;
+    // Float32 (little-endian, aligned) is used where it lies in the mapped file; IEEE half is
+    // converted from there (HDF5's soft conversion of it is a hundred times slower); anything
+    // else is read by HDF5.
+    const bool f32 = H5Tequal(ftype.get(), H5T_IEEE_F32LE) > 0, half = !f32 && isIeeeHalf(ftype.get());
+    const haddr_t at = f32 || half ? inPlaceOffset(ds, declared) : HADDR_UNDEF;
+    if (at != HADDR_UNDEF) {
+      if (!mapping) {
+        mapping = std::make_shared<MappedFile>(path, MADV_NORMAL);
+        store.keepAlive(mapping);
+      }
+      if (at + declared > mapping->size()) throw FormatError(path, where, "values beyond the end of the file");
+    }
+    const char* bytes = at != HADDR_UNDEF ? mapping->view().data() + at : nullptr;
+    if (bytes && f32 && at % alignof(float) == 0) {
+      vf.shared = reinterpret_cast<const float*>(bytes);
+      vf.sharedCount = count;
+      vf.inFile = true;
+    } else if (bytes && half) {
+      halves.push_back({std::move(vf), at, H5Tget_order(ftype.get()) == H5T_ORDER_BE});
+      continue;  // converted below, into one buffer for all
+    } else {
+      vf.data.resize(count);
+      if (H5Dread(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, vf.data.data()) < 0)
+        throw FormatError(path, where, "cannot read the values as float32");
+    }
     store.put(std::move(vf));
   }
+  if (!halves.empty()) convertHalves(path, halves, static_cast<std::size_t>(kViews) * dim, store);
   return store;
 }
 }  // namespace
@@ -673,7 +827,11 @@ void writeHdf5(const FeatureStore& store, const std::string& path, Precision pre
   AtomicFile atomic(path);
   const std::string& tmp = atomic.tempPath();
   {
-    H5Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    // Values at multiples of 64 bytes (metadata as it comes): a float32 store is used in place
+    // by readHdf5 (memory-mapped), which needs its floats aligned.
+    H5Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    if (!fapl.ok() || H5Pset_alignment(fapl.get(), 512, 64) < 0) throw IoError("cannot make the HDF5 file properties");
+    H5Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
     if (!file.ok()) throw IoError(path + ": cannot create the HDF5 file " + tmp);
     H5Handle half(precision == Precision::Float16 ? makeHalfType() : H5Tcopy(H5T_IEEE_F32LE),
                   H5Tclose);
@@ -692,11 +850,12 @@ void writeHdf5(const FeatureStore& store, const std::string& path, Precision pre
       if (!ds.ok()) throw IoError(path + ": cannot create dataset '" + kv.first + "'");
       herr_t st;
       if (precision == Precision::Float16) {
-        halves.resize(vf.data.size());
-        for (std::size_t i = 0; i < vf.data.size(); ++i) halves[i] = floatToHalf(vf.data[i]);
+        halves.resize(vf.size());
+        const float* v = vf.values();
+        for (std::size_t i = 0; i < vf.size(); ++i) halves[i] = floatToHalf(v[i]);
         st = H5Dwrite(ds.get(), half.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, halves.data());
       } else {
-        st = H5Dwrite(ds.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, vf.data.data());
+        st = H5Dwrite(ds.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, vf.values());
       }
       if (st < 0) throw IoError(path + ": cannot write dataset '" + kv.first + "'");
       try {

@@ -78,7 +78,7 @@ std::string encodeRecord(const ViewpointFeatures& vf, int dim) {
   put(p, int32_t(vf.imageH));
   put(p, vf.vfov);
   put(p, int32_t(dim));
-  p.append(reinterpret_cast<const char*>(vf.data.data()), vf.data.size() * sizeof(float));
+  p.append(reinterpret_cast<const char*>(vf.values()), vf.size() * sizeof(float));
   std::string r;
   put(r, kRecordMagic);
   put(r, uint32_t(p.size()));

@@ -481,7 +481,7 @@ PYBIND11_MODULE(_core, m) {
     for (const auto& [key, e] : store.entries()) {
       const int d = store.dim();
       py::array_t<float> a({features::kViewsPerViewpoint, d});
-      std::memcpy(a.mutable_data(), e.data.data(), e.data.size() * sizeof(float));
+      std::memcpy(a.mutable_data(), e.values(), e.size() * sizeof(float));
       out[py::str(key)] = a;
     }
     return out;

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
@@ -369,10 +370,34 @@ TEST_F(Cli, BenchTrainMeasuresEveryInput) {
     EXPECT_GT(f.at("value").get<double>(), 0.0) << f.dump();
   }
   for (const std::string input : {"2048-d", "512-d", "blind"}) {
-    for (const std::string figure : {" s/iteration", " iterations/s", " peak memory"}) {
+    for (const std::string figure : {" s/iteration", " iterations/s", " peak memory", " peak anonymous memory"}) {
       EXPECT_TRUE(names.count(input + figure)) << input + figure << "\n" << j.dump(2);
     }
   }
+}
+
+// `bench features` with a small "full-size" store: the conversion and open figures, the float32
+// store mapped (every viewpoint), the float16 one read.
+TEST_F(Cli, BenchFeaturesMeasuresTheStoreFigures) {
+  const std::string out = (dir_ / "bench" / "features.json").string();
+  const RunResult r = run({"bench", "features", "--no-resnet", "--seconds", "0.05", "--viewpoints", "1",
+                           "--store-viewpoints", "30", "--store-dim", "16", "--threads", "1", "--json", out});
+  ASSERT_EQ(r.code, 0) << r.describe();
+  const json j = json::parse(slurp(out));
+  std::map<std::string, json> figures;
+  for (const auto& f : j.at("figures")) figures[f.at("name").get<std::string>()] = f;
+  for (const std::string name : {"legacy TSV -> float32 HDF5", "plain read of the TSV", "plain write of the store's bytes",
+                                 "conversion / (plain read + plain write)",
+                                 "full-size store open, float32 HDF5 (mapped)", "full-size store open, float16 HDF5 (read)",
+                                 "full-size store first pass, float32 HDF5 (mapped)"}) {
+    ASSERT_TRUE(figures.count(name)) << name << "\n" << j.dump(2);
+    EXPECT_GT(figures[name].at("value").get<double>(), 0.0) << name;
+  }
+  EXPECT_NE(figures["full-size store open, float32 HDF5 (mapped)"]["note"].get<std::string>().find("30 viewpoints, 30 mapped"),
+            std::string::npos);
+  EXPECT_NE(figures["full-size store open, float16 HDF5 (read)"]["note"].get<std::string>().find("30 viewpoints, 0 mapped"),
+            std::string::npos);
+  EXPECT_TRUE(figures.count("end-to-end render + default CNN 224x224")) << j.dump(2);
 }
 
 TEST_F(Cli, BenchSimRejectsNonPositiveSeconds) {

@@ -252,6 +252,31 @@ TEST(FileUtilProgress, DisabledPrintsNothing) {
   EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
 }
 
+TEST(FileUtilProgress, QuietScopeSilencesItsBarsAndTicksTheJobBar) {
+  // A job's runs spread over ranks: the runs' bars draw nothing and tick the job's own bar,
+  // made before the scope, which draws.
+  ::testing::internal::CaptureStderr();
+  size_t ticks = 0;
+  {
+    justask::ProgressBar job("whole job", 2);
+    {
+      justask::QuietProgressBars quiet([&] { job.update(++ticks > 3 ? 1 : 0); });
+      justask::ProgressBar run("one run", 4);
+      for (size_t i = 0; i <= 4; ++i) run.update(i);
+      run.finish();
+    }
+    justask::ProgressBar after("after the scope", 1);
+    after.update(1);
+    job.update(2);
+  }
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(ticks, 5u);
+  EXPECT_EQ(err.find("one run"), std::string::npos) << err;
+  EXPECT_NE(err.find("whole job"), std::string::npos) << err;
+  EXPECT_NE(err.find("2/2"), std::string::npos) << err;
+  EXPECT_NE(err.find("after the scope"), std::string::npos) << err;  // the scope restored drawing
+}
+
 TEST(FileUtilProgress, CountsUpToTotal) {
   ::testing::internal::CaptureStderr();
   {

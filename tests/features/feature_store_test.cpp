@@ -142,7 +142,7 @@ TEST(FeatureStore, ReadsTheLegacyTsvLayoutWrittenByHand) {
   EXPECT_EQ(e.imageH, 480);
   EXPECT_EQ(e.vfov, 60.0);
   for (int i = 0; i < 144; ++i) {
-    ASSERT_EQ(e.data[i], v0[i]) << i;
+    ASSERT_EQ(e.values()[i], v0[i]) << i;
     ASSERT_EQ(s.get("17DRP5sb8fy", "08c774f20c984008882da2b8547850eb")[i], v1[i]) << i;
   }
   // Rewriting gives the same bytes (rows in key order: 08c7... sorts first).
@@ -174,7 +174,8 @@ TEST(FeatureStore, TsvRoundTripIsByteIdentical) {
     EXPECT_EQ(e.imageW, kv.second.imageW);
     EXPECT_EQ(e.imageH, kv.second.imageH);
     EXPECT_EQ(e.vfov, kv.second.vfov);
-    EXPECT_EQ(std::memcmp(e.data.data(), kv.second.data.data(), e.data.size() * 4), 0);
+    ASSERT_EQ(e.size(), kv.second.size());
+    EXPECT_EQ(std::memcmp(e.values(), kv.second.values(), e.size() * 4), 0);
   }
   saveFeatureStore(r, dir + "/b.tsv");
   const std::string a = readFile(dir + "/a.tsv");
@@ -235,7 +236,8 @@ TEST(FeatureStore, Hdf5RoundTripFloat32IsExact) {
     const ViewpointFeatures& e = r.entry(kv.second.scan, kv.second.viewpoint);
     EXPECT_EQ(e.imageW, kv.second.imageW);
     EXPECT_EQ(e.vfov, kv.second.vfov);
-    EXPECT_EQ(std::memcmp(e.data.data(), kv.second.data.data(), e.data.size() * 4), 0);
+    ASSERT_EQ(e.size(), kv.second.size());
+    EXPECT_EQ(std::memcmp(e.values(), kv.second.values(), e.size() * 4), 0);
   }
   // Through the extension dispatch too, and HDF5 -> TSV -> same bytes as direct TSV.
   saveFeatureStore(r, dir + "/g.hdf5");
@@ -245,6 +247,111 @@ TEST(FeatureStore, Hdf5RoundTripFloat32IsExact) {
   EXPECT_EQ(readFile(dir + "/via_h5.tsv"), readFile(dir + "/direct.tsv"));
   for (const auto& entry : std::filesystem::directory_iterator(dir))
     EXPECT_EQ(entry.path().string().find(".tmp."), std::string::npos) << entry.path();
+}
+
+TEST(FeatureStore, Float32Hdf5IsMappedNotReadAndOutlivesItsFileBeingReplaced) {
+  const std::string dir = freshDir("fs_h5_map");
+  const FeatureStore s = sampleStore(8);
+  writeHdf5(s, dir + "/f.h5", Precision::Float32);
+  const FeatureStore r = readHdf5(dir + "/f.h5");
+  EXPECT_EQ(r.mappedEntries(), 3u);
+  for (const auto& kv : r.entries()) {
+    EXPECT_TRUE(kv.second.data.empty()) << kv.first;  // nothing copied
+    ASSERT_NE(kv.second.shared, nullptr) << kv.first;
+    EXPECT_TRUE(kv.second.inFile) << kv.first;
+  }
+  // A copy shares the mapping; the file replaced (atomic rename, as every writer here does)
+  // or removed leaves the mapped values as they were read.
+  const FeatureStore copy = r;
+  FeatureStore other;
+  for (const auto& kv : s.entries()) {
+    ViewpointFeatures f = kv.second;
+    f.data.assign(36 * 8, 7.0f);
+    other.put(f);
+  }
+  writeHdf5(other, dir + "/f.h5", Precision::Float32);
+  std::filesystem::remove(dir + "/f.h5");
+  for (const auto& kv : s.entries()) {
+    EXPECT_EQ(std::memcmp(copy.get(kv.second.scan, kv.second.viewpoint), kv.second.values(), 36 * 8 * 4), 0) << kv.first;
+  }
+  // Float16 values are converted into memory, not mapped.
+  writeHdf5(s, dir + "/h.h5", Precision::Float16);
+  const FeatureStore h = readHdf5(dir + "/h.h5");
+  EXPECT_EQ(h.mappedEntries(), 0u);
+  EXPECT_EQ(h.entry("17DRP5sb8fy", "10c252c90fa24ef3b698c6f54d984c5c").size(), 36u * 8);
+  EXPECT_FALSE(h.entry("17DRP5sb8fy", "10c252c90fa24ef3b698c6f54d984c5c").inFile);
+  // Replacing a mapped entry by a held one keeps the count right.
+  FeatureStore mapped = copy;
+  mapped.put(makeVp("17DRP5sb8fy", "10c252c90fa24ef3b698c6f54d984c5c", 8, 9.0f));
+  EXPECT_EQ(mapped.mappedEntries(), 2u);
+}
+
+TEST(FeatureStore, EveryFloat16ValueConvertsExactlyInEitherByteOrder) {
+  if (!havePython("h5py; import numpy"))
+    GTEST_SKIP() << "h5py not available to /usr/bin/python3: float16 conversion test skipped";
+  const std::string dir = freshDir("fs_h5_half");
+  const std::string py = dir + "/make.py";
+  // All 65,536 half bit patterns (then 20 again), as little- and big-endian float16, and
+  // numpy's float32 of them.
+  writeFileAtomic(py,
+                  "import sys, h5py, numpy as np\n"
+                  "bits = np.concatenate([np.arange(65536), np.arange(20)]).astype(np.uint16)\n"
+                  "h = bits.view(np.float16).reshape(36, -1)\n"
+                  "with h5py.File(sys.argv[1], 'w') as f:\n"
+                  "    f['s_le'] = h\n"
+                  "    f['s_be'] = h.astype('>f2')\n"
+                  "    f['s_f32'] = h.astype(np.float32)\n");
+  ASSERT_EQ(std::system(("/usr/bin/python3 '" + py + "' '" + dir + "/h.h5'").c_str()), 0);
+  const FeatureStore r = readHdf5(dir + "/h.h5");
+  ASSERT_EQ(r.dim(), 1821);
+  const float* want = r.get("s", "f32");
+  for (const char* key : {"le", "be"}) {
+    const float* got = r.get("s", key);
+    for (int i = 0; i < 36 * 1821; ++i) {
+      if (std::isnan(want[i])) {
+        ASSERT_TRUE(std::isnan(got[i])) << key << " " << i;
+        continue;
+      }
+      std::uint32_t a, b;
+      std::memcpy(&a, &want[i], 4);
+      std::memcpy(&b, &got[i], 4);
+      ASSERT_EQ(a, b) << key << " half bits " << (i % 65536) << ": " << got[i] << " against numpy's " << want[i];
+    }
+  }
+}
+
+TEST(FeatureStore, ChunkedCompressedAndBigEndianHdf5AreReadNotMapped) {
+  if (!havePython("h5py; import numpy"))
+    GTEST_SKIP() << "h5py not available to /usr/bin/python3: chunked HDF5 test skipped";
+  const std::string dir = freshDir("fs_h5_chunked");
+  const std::string py = dir + "/make.py";
+  writeFileAtomic(py,
+                  "import sys, h5py, numpy as np\n"
+                  "v = np.arange(36 * 4, dtype=np.float32).reshape(36, 4)\n"
+                  "with h5py.File(sys.argv[1], 'w', alignment_threshold=512, alignment_interval=64) as f:\n"
+                  "    f.create_dataset('s_a', data=v, chunks=(6, 4), compression='gzip')\n"
+                  "    f.create_dataset('s_b', data=v.astype('>f4'))\n"
+                  "    f.create_dataset('s_c', data=v + 1)\n"
+                  "with h5py.File(sys.argv[2], 'w') as f:\n"  // h5py's default: values at any byte
+                  "    f.create_dataset('s_a', data=v, chunks=(6, 4), compression='gzip')\n"
+                  "    f.create_dataset('s_d', data=v)\n"
+                  "with h5py.File(sys.argv[2], 'r') as f:\n"
+                  "    open(sys.argv[3], 'w').write(str(f['s_d'].id.get_offset()))\n");
+  ASSERT_EQ(std::system(("/usr/bin/python3 '" + py + "' '" + dir + "/c.h5' '" + dir + "/u.h5' '" + dir + "/offset.txt'")
+                            .c_str()),
+            0);
+  const FeatureStore r = readHdf5(dir + "/c.h5");
+  EXPECT_EQ(r.mappedEntries(), 1u);  // s_c alone is contiguous little-endian float32
+  EXPECT_TRUE(r.entry("s", "c").inFile);
+  for (const char* v : {"a", "b", "c"}) {
+    for (int i = 0; i < 144; ++i) ASSERT_EQ(r.get("s", v)[i], float(i) + (v[0] == 'c' ? 1.0f : 0.0f)) << v << i;
+  }
+  // Without alignment h5py puts values at any byte (here after the compressed chunks): values
+  // at an offset that is not a multiple of 4 are read, not used in place.
+  const long offset = std::stol(readFile(dir + "/offset.txt"));
+  const FeatureStore u = readHdf5(dir + "/u.h5");
+  EXPECT_EQ(u.mappedEntries(), offset % 4 == 0 ? 1u : 0u) << "s_d at byte " << offset;
+  for (int i = 0; i < 144; ++i) ASSERT_EQ(u.get("s", "d")[i], float(i)) << i;
 }
 
 TEST(FeatureStore, Hdf5RoundTripFloat16WithinTolerance) {

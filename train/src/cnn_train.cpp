@@ -18,6 +18,7 @@
 #include "justask/core/error.h"
 #include "justask/core/file_util.h"
 #include "justask/core/progress.h"
+#include "justask/core/ranks.h"
 #include "justask/core/timer.h"
 #include "justask/features/precompute.h"
 #include "justask/navgraph/nav_graph.h"
@@ -25,6 +26,7 @@
 #include "justask/renderer/renderer.h"
 #include "justask/scene/mesh_io.h"
 #include "justask/scene/mpcat40.h"
+#include "data_parallel.h"
 #include "run_state.h"
 
 namespace justask::train {
@@ -63,7 +65,38 @@ int cameraRoom(const scene::Scene& sc, double x, double y, double z) {
   return -1;
 }
 
+/// Every rank's views appended in rank order (the ranks rendered consecutive slices of the
+/// viewpoints: the result is one process's list). One process: nothing.
+void gatherViews(Views& v) {
+  if (ranks().size == 1) return;
+  const uint64_t n = v.count();
+  std::string mine(sizeof n, '\0');
+  std::memcpy(mine.data(), &n, sizeof n);
+  mine.append(reinterpret_cast<const char*>(v.pixels.data()), v.pixels.size());
+  mine.append(reinterpret_cast<const char*>(v.room.data()), v.room.size() * sizeof(int64_t));
+  mine.append(reinterpret_cast<const char*>(v.objects.data()), v.objects.size() * sizeof(float));
+  v.pixels.clear();
+  v.room.clear();
+  v.objects.clear();
+  const size_t img = size_t(v.size) * size_t(v.size) * 3;
+  for (const std::string& part : allGather(mine)) {
+    uint64_t k = 0;
+    std::memcpy(&k, part.data(), sizeof k);
+    const char* at = part.data() + sizeof k;
+    v.pixels.insert(v.pixels.end(), at, at + k * img);
+    at += k * img;
+    const size_t room0 = v.room.size(), obj0 = v.objects.size();
+    v.room.resize(room0 + k);
+    std::memcpy(v.room.data() + room0, at, k * sizeof(int64_t));
+    at += k * sizeof(int64_t);
+    v.objects.resize(obj0 + k * kCategories);
+    std::memcpy(v.objects.data() + obj0, at, k * kCategories * sizeof(float));
+  }
+}
+
 /// Renders `perViewpoint` seeded views of every viewpoint of the scans, with their targets.
+/// Under mpirun each rank renders a consecutive slice of the viewpoints (the draws of the views
+/// made for all of them, as by one process) and every rank then holds all views.
 Views renderViews(const std::string& dataset, const std::vector<std::string>& scans, const CnnTrainOptions& o,
                   uint64_t seed, const std::string& label) {
   Views v;
@@ -73,7 +106,7 @@ Views renderViews(const std::string& dataset, const std::vector<std::string>& sc
   rs.vfov = o.vfovDeg * kPi / 180.0;
   rs.semantic = true;
   rs.validate();
-  auto rend = renderer::createRenderer(renderer::BackendRequest{});
+  std::unique_ptr<renderer::Renderer> rend;
   std::mt19937_64 rng(seed);
   const size_t px = size_t(o.size) * size_t(o.size);
   const size_t minPixels = size_t(std::ceil(o.visibleFraction * double(px)));
@@ -85,51 +118,71 @@ Views renderViews(const std::string& dataset, const std::vector<std::string>& sc
     if (o.maxViewpointsPerScan > 0) n = std::min(n, o.maxViewpointsPerScan);
     total += n;
   }
-  ProgressBar bar(label + ": render " + std::to_string(total) + " viewpoints", total, o.progress);
-  size_t done = 0;
-  for (size_t si = 0; si < scans.size(); ++si) {
-    const std::string mesh = joinPath(dataset, "scans/" + scans[si] + "/" + scans[si] + ".glb");
-    if (!fs::exists(mesh)) throw IoError(mesh + ": mesh of scan '" + scans[si] + "' not found");
-    auto sc = scene::loadScene(mesh);
-    rend->setScene(sc);
-    const auto& g = *graphs[si];
-    int n = g.size();
-    if (o.maxViewpointsPerScan > 0) n = std::min(n, int(o.maxViewpointsPerScan));
-    for (int i = 0; i < n; ++i) {
-      const auto& vp = g.viewpoint(i);
-      const auto all = renderer::discretizedViewPoses(vp.position);
-      std::vector<int> idx(36);
-      for (int k = 0; k < 36; ++k) idx[size_t(k)] = k;
-      std::shuffle(idx.begin(), idx.end(), rng);
-      std::vector<renderer::CameraPose> poses;
-      for (int k = 0; k < std::min(36, o.viewsPerViewpoint); ++k) poses.push_back(all[size_t(idx[size_t(k)])]);
-      const auto frames = rend->renderMany(poses, rs);
-      const int camRoom = cameraRoom(*sc, vp.position.x(), vp.position.y(), vp.position.z());
-      for (const auto& f : frames) {
-        v.pixels.insert(v.pixels.end(), f.rgb.data.begin(), f.rgb.data.end());
-        std::vector<size_t> catCount(scene::kMpcat40Count, 0);
-        std::map<int, size_t> roomCount;
-        for (size_t p = 0; p < px; ++p) {
-          const int c = f.labels.category[p];
-          if (c >= 0 && c < scene::kMpcat40Count) ++catCount[size_t(c)];
-          const int inst = f.labels.instance[p];
-          if (inst >= 0 && inst < int(sc->objects.size()) && sc->objects[size_t(inst)].room >= 0)
-            ++roomCount[sc->objects[size_t(inst)].room];
+  const auto [first, last] = rankSlice(total);
+  const bool rank0 = ranks().rank == 0;
+  ProgressBar bar(label + ": render " + std::to_string(total) + " viewpoints" +
+                      (ranks().size > 1 ? " (" + std::to_string(ranks().size) + " ranks)" : std::string()),
+                  total, o.progress && rank0);
+  RankProgress shared;
+  std::exception_ptr failure;
+  try {
+    size_t at = 0;  // viewpoints of earlier scans
+    for (size_t si = 0; si < scans.size(); ++si) {
+      const auto& g = *graphs[si];
+      int n = g.size();
+      if (o.maxViewpointsPerScan > 0) n = std::min(n, int(o.maxViewpointsPerScan));
+      std::shared_ptr<const scene::Scene> sc;
+      for (int i = 0; i < n; ++i, ++at) {
+        std::vector<int> idx(36);
+        for (int k = 0; k < 36; ++k) idx[size_t(k)] = k;
+        std::shuffle(idx.begin(), idx.end(), rng);
+        if (at < first || at >= last) continue;
+        if (!sc) {
+          const std::string mesh = joinPath(dataset, "scans/" + scans[si] + "/" + scans[si] + ".glb");
+          if (!fs::exists(mesh)) throw IoError(mesh + ": mesh of scan '" + scans[si] + "' not found");
+          sc = scene::loadScene(mesh);
+          if (!rend) rend = renderer::createRenderer(renderer::BackendRequest{});
+          rend->setScene(sc);
         }
-        int room = camRoom;
-        size_t best = 0;
-        for (const auto& [r, cnt] : roomCount) {
-          if (cnt > best) best = cnt, room = r;
+        const auto& vp = g.viewpoint(i);
+        const auto all = renderer::discretizedViewPoses(vp.position);
+        std::vector<renderer::CameraPose> poses;
+        for (int k = 0; k < std::min(36, o.viewsPerViewpoint); ++k) poses.push_back(all[size_t(idx[size_t(k)])]);
+        const auto frames = rend->renderMany(poses, rs);
+        const int camRoom = cameraRoom(*sc, vp.position.x(), vp.position.y(), vp.position.z());
+        for (const auto& f : frames) {
+          v.pixels.insert(v.pixels.end(), f.rgb.data.begin(), f.rgb.data.end());
+          std::vector<size_t> catCount(scene::kMpcat40Count, 0);
+          std::map<int, size_t> roomCount;
+          for (size_t p = 0; p < px; ++p) {
+            const int c = f.labels.category[p];
+            if (c >= 0 && c < scene::kMpcat40Count) ++catCount[size_t(c)];
+            const int inst = f.labels.instance[p];
+            if (inst >= 0 && inst < int(sc->objects.size()) && sc->objects[size_t(inst)].room >= 0)
+              ++roomCount[sc->objects[size_t(inst)].room];
+          }
+          int room = camRoom;
+          size_t best = 0;
+          for (const auto& [r, cnt] : roomCount) {
+            if (cnt > best) best = cnt, room = r;
+          }
+          char code = '-';
+          if (room >= 0 && room < int(sc->rooms.size())) code = sc->rooms[size_t(room)].code;
+          v.room.push_back(roomClass(code));
+          for (int c = 1; c <= kCategories; ++c) v.objects.push_back(catCount[size_t(c)] >= minPixels ? 1.0f : 0.0f);
         }
-        char code = '-';
-        if (room >= 0 && room < int(sc->rooms.size())) code = sc->rooms[size_t(room)].code;
-        v.room.push_back(roomClass(code));
-        for (int c = 1; c <= kCategories; ++c) v.objects.push_back(catCount[size_t(c)] >= minPixels ? 1.0f : 0.0f);
+        shared.add(1);
+        if (rank0) bar.update(size_t(shared.total()));
       }
-      bar.update(++done);
     }
+  } catch (...) {
+    failure = std::current_exception();
   }
+  agreeOnOutcome("cnn train", failure);
+  shared.finish();
+  bar.update(size_t(shared.total()));
   bar.finish();
+  gatherViews(v);
   return v;
 }
 
@@ -149,39 +202,42 @@ struct Scores {
   double roomAccuracy = 0, microF1 = 0, labelAccuracy = 0;
 };
 
-/// Scores on the first `limit` images (0 = all).
+/// Scores on the first `limit` images (0 = all). Under mpirun each rank scores a slice and the
+/// counts are summed (collective).
 Scores evaluate(agent::DefaultCnn& net, const Views& v, size_t limit = 0) {
   net->eval();
   torch::NoGradGuard nograd;
   const size_t count = limit ? std::min(limit, v.count()) : v.count();
+  const auto [first, last] = rankSlice(count);
   std::vector<int64_t> order(count);
   for (size_t i = 0; i < order.size(); ++i) order[i] = int64_t(i);
-  size_t correct = 0, tp = 0, fp = 0, fn = 0, agree = 0;
-  for (size_t from = 0; from < count; from += 128) {
-    const size_t n = std::min<size_t>(128, count - from);
-    auto [f, room, cats] = net->forward(batchTensor(v, order, from, n));
-    const torch::Tensor pred = room.argmax(1);
-    const torch::Tensor on = cats.gt(0.0);
-    const torch::Tensor predC = pred.to(torch::kLong).contiguous();
-    const torch::Tensor onC = on.to(torch::kUInt8).contiguous();
+  // correct, true / false positives, false negatives, agreeing labels
+  double n[5] = {0, 0, 0, 0, 0};
+  for (size_t from = first; from < last; from += 128) {
+    const size_t k = std::min<size_t>(128, last - from);
+    auto [f, room, cats] = net->forward(batchTensor(v, order, from, k));
+    const torch::Tensor predC = room.argmax(1).to(torch::kLong).contiguous();
+    const torch::Tensor onC = cats.gt(0.0).to(torch::kUInt8).contiguous();
     const int64_t* pr = predC.data_ptr<int64_t>();
     const uint8_t* onP = onC.data_ptr<uint8_t>();
-    for (size_t i = 0; i < n; ++i) {
-      if (pr[i] == v.room[from + i]) ++correct;
+    for (size_t i = 0; i < k; ++i) {
+      if (pr[i] == v.room[from + i]) ++n[0];
       for (int c = 0; c < kCategories; ++c) {
         const bool p = onP[i * kCategories + size_t(c)] != 0;
         const bool t = v.objects[(from + i) * kCategories + size_t(c)] > 0.5f;
-        tp += p && t;
-        fp += p && !t;
-        fn += !p && t;
-        agree += p == t;
+        n[1] += p && t;
+        n[2] += p && !t;
+        n[3] += !p && t;
+        n[4] += p == t;
       }
     }
   }
+  allReduceSum(n, 5);
+  const double tp = n[1], fp = n[2], fn = n[3];
   Scores s;
-  s.roomAccuracy = count ? double(correct) / double(count) : 0;
-  s.microF1 = tp ? 2.0 * double(tp) / double(2 * tp + fp + fn) : 0;
-  s.labelAccuracy = count ? double(agree) / double(count * kCategories) : 0;
+  s.roomAccuracy = count ? n[0] / double(count) : 0;
+  s.microF1 = tp > 0 ? 2.0 * tp / (2 * tp + fp + fn) : 0;
+  s.labelAccuracy = count ? n[4] / double(count * kCategories) : 0;
   return s;
 }
 
@@ -202,9 +258,15 @@ CnnTrainResult trainDefaultCnn(const CnnTrainOptions& o) {
   if (o.size < 32) throw InvalidArgument("cnn train: --size must be at least 32");
   if (o.trainCrop < 0 || o.trainCrop > o.size)
     throw InvalidArgument("cnn train: --crop must be in [0, size], got " + std::to_string(o.trainCrop));
+  requireBatchSplits("cnn train", o.batch);
+  const RankInfo rk = ranks();
+  const bool writer = rk.rank == 0;  // mpirun: rank 0 writes the checkpoints and the model
+  requireSameSettings("cnn train", o.command + "\nsize " + std::to_string(o.size) + " vfov " + std::to_string(o.vfovDeg) +
+                                       " visible " + std::to_string(o.visibleFraction) + " weight decay " +
+                                       std::to_string(o.weightDecay) + " resume " + std::to_string(o.resume) + "\n");
   agent::setComputeThreads(o.threads);
   torch::manual_seed(o.seed);
-  removeStaleTemporaries(fs::path(o.out).parent_path().string());  // a killed run's
+  if (writer) removeStaleTemporaries(fs::path(o.out).parent_path().string());  // a killed run's
 
   const std::vector<std::string> trainScans = features::datasetSplitScans(o.dataset, "train");
   std::vector<std::string> testScans = features::datasetSplitScans(o.dataset, "val_unseen");
@@ -250,25 +312,32 @@ CnnTrainResult trainDefaultCnn(const CnnTrainOptions& o) {
                                    {"max_viewpoints", o.maxViewpointsPerScan}};
   int firstEpoch = 0;
   double lossSum = 0, secondsBefore = 0;
+  std::vector<double> epochLosses;  // each finished epoch's mean loss
   if (o.resume) {
     const nlohmann::json st = readCheckpointState(ckpt, "net");
     if (st.value("settings", nlohmann::json()) != settings)
       throw InvalidArgument("cnn train --resume: " + ckpt + " was written with other settings (" +
                             st.value("settings", nlohmann::json()).dump() + "); remove it to start over");
-    restoreCheckpoint(ckpt, "net", *net, opt);
+    restoreCheckpoint(ckpt, "net", *net, opt);  // every rank reads it
     try {
       firstEpoch = st.at("epoch").get<int>();
       lossSum = st.at("loss_sum").get<double>();
       secondsBefore = st.at("train_seconds").get<double>();
+      epochLosses = st.value("epoch_losses", std::vector<double>());
       setRngState(rng, st.at("rng").get<std::string>());
     } catch (const nlohmann::json::exception& e) {
       throw FormatError(ckpt, "state", e.what());
     }
   }
+  broadcastModule(*net);
   clock.reset();
   ProgressBar bar("train default CNN: " + std::to_string(o.epochs) + " epochs x " + std::to_string(stepsPerEpoch) +
-                      " steps",
-                  steps, o.progress);
+                      " steps" + (rk.size > 1 ? " (" + std::to_string(rk.size) + " ranks)" : std::string()),
+                  steps, o.progress && writer);
+  // mpirun: each rank takes its rows of every batch (drawn the same on every rank); the loss is
+  // its rows' share of the whole batch's mean, the gradients summed, batch norm synchronised.
+  const auto [rowFrom, rowTo] = rankSlice(size_t(o.batch));
+  const int rows = int(rowTo - rowFrom);
   size_t step = size_t(firstEpoch) * stepsPerEpoch;
   bar.resumeAt(step);
   for (int e = firstEpoch; e < o.epochs; ++e) {
@@ -281,41 +350,58 @@ CnnTrainResult trainDefaultCnn(const CnnTrainOptions& o) {
       const double lr = o.lr * 0.5 * (1.0 + std::cos(kPi * double(step) / double(steps)));
       for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
       const size_t from = b * size_t(o.batch);
-      torch::Tensor x = batchTensor(train, order, from, size_t(o.batch));
-      // Horizontal flips of half of the batch (room and object targets do not change).
-      x.slice(0, 0, o.batch / 2) = x.slice(0, 0, o.batch / 2).flip({3});
+      torch::Tensor x = batchTensor(train, order, from + rowFrom, size_t(rows));
+      // Horizontal flips of the batch's first half (room and object targets do not change).
+      const int64_t flipped = std::clamp<int64_t>(o.batch / 2 - int64_t(rowFrom), 0, rows);
+      if (flipped > 0) x.slice(0, 0, flipped) = x.slice(0, 0, flipped).flip({3});
       // Random crops: a quarter to half the cost per image; the net is fully convolutional
-      // with a global pool, so it runs on whole views afterwards.
+      // with a global pool, so it runs on whole views afterwards. Every rank draws the whole
+      // batch's offsets.
       if (o.trainCrop > 0 && o.trainCrop < o.size) {
         std::uniform_int_distribution<int> off(0, o.size - o.trainCrop);
         std::vector<torch::Tensor> crops;
         for (int i = 0; i < o.batch; ++i) {
           const int y0 = off(rng), x0 = off(rng);
-          crops.push_back(x[i].slice(1, y0, y0 + o.trainCrop).slice(2, x0, x0 + o.trainCrop));
+          if (size_t(i) < rowFrom || size_t(i) >= rowTo) continue;
+          crops.push_back(x[i - int(rowFrom)].slice(1, y0, y0 + o.trainCrop).slice(2, x0, x0 + o.trainCrop));
         }
         x = torch::stack(crops).contiguous();
       }
-      std::vector<int64_t> rooms(size_t(o.batch));
-      std::vector<float> objs(size_t(o.batch) * kCategories);
-      for (int i = 0; i < o.batch; ++i) {
-        const size_t k = size_t(order[from + size_t(i)]);
+      std::vector<int64_t> rooms(static_cast<size_t>(rows));
+      std::vector<float> objs(static_cast<size_t>(rows) * kCategories);
+      for (int i = 0; i < rows; ++i) {
+        const size_t k = size_t(order[from + rowFrom + size_t(i)]);
         rooms[size_t(i)] = train.room[k];
         std::copy_n(train.objects.begin() + long(k * kCategories), kCategories, objs.begin() + long(size_t(i) * kCategories));
       }
       const torch::Tensor roomT = torch::tensor(rooms, torch::kLong);
-      const torch::Tensor objT = torch::from_blob(objs.data(), {o.batch, kCategories}, torch::kFloat).clone();
+      const torch::Tensor objT = torch::from_blob(objs.data(), {rows, kCategories}, torch::kFloat).clone();
       auto [f, roomLogits, catLogits] = net->forward(x);
-      torch::Tensor loss = torch::nn::functional::cross_entropy(roomLogits, roomT) +
-                           torch::nn::functional::binary_cross_entropy_with_logits(catLogits, objT);
+      torch::Tensor loss;
+      if (rk.size == 1) {
+        loss = torch::nn::functional::cross_entropy(roomLogits, roomT) +
+               torch::nn::functional::binary_cross_entropy_with_logits(catLogits, objT);
+      } else {
+        namespace F = torch::nn::functional;
+        loss = F::cross_entropy(roomLogits, roomT, F::CrossEntropyFuncOptions().reduction(torch::kSum)) / double(o.batch) +
+               F::binary_cross_entropy_with_logits(catLogits, objT,
+                                                   F::BinaryCrossEntropyWithLogitsFuncOptions().reduction(torch::kSum)) /
+                   double(o.batch * kCategories);
+      }
       opt.zero_grad();
       loss.backward();
+      reduceGradients(opt, 1.0);
       opt.step();
-      lossSum += loss.item<double>();
+      double lossValue = loss.item<double>();
+      allReduceSum(&lossValue, 1);
+      lossSum += lossValue;
       bar.update(step + 1);
     }
-    writeCheckpoint(ckpt, "net", *net, opt,
-                    {{"settings", settings}, {"epoch", e + 1}, {"loss_sum", lossSum}, {"rng", rngState(rng)},
-                     {"train_seconds", secondsBefore + clock.seconds()}});
+    epochLosses.push_back(lossSum / double(stepsPerEpoch));
+    if (writer)
+      writeCheckpoint(ckpt, "net", *net, opt,
+                      {{"settings", settings}, {"epoch", e + 1}, {"loss_sum", lossSum}, {"epoch_losses", epochLosses}, {"rng", rngState(rng)},
+                       {"train_seconds", secondsBefore + clock.seconds()}});
     if (o.stopAfterEpochs > 0 && e + 1 == o.stopAfterEpochs && e + 1 < o.epochs) {
       bar.finish();
       return r;  // as if killed here: the checkpoint stays, nothing is exported
@@ -323,12 +409,14 @@ CnnTrainResult trainDefaultCnn(const CnnTrainOptions& o) {
   }
   bar.finish();
   r.trainSeconds = secondsBefore + clock.seconds();
+  broadcastModule(*net);  // the running statistics and weights of rank 0 on every rank, exactly
 
   const Scores unseen = evaluate(net, test);
   r.roomAccuracy = unseen.roomAccuracy;
   r.objectMicroF1 = unseen.microF1;
   r.objectLabelAccuracy = unseen.labelAccuracy;
   r.trainRoomAccuracy = evaluate(net, train, 2048).roomAccuracy;
+  if (!writer) return r;
 
   // Export: the feature net, batch norm folded.
   net->eval();
@@ -378,6 +466,7 @@ CnnTrainResult trainDefaultCnn(const CnnTrainOptions& o) {
                    {"render_seconds", r.renderSeconds},
                    {"train_seconds", r.trainSeconds},
                    {"final_epoch_mean_loss", stepsPerEpoch ? lossSum / double(stepsPerEpoch) : 0.0},
+                   {"epoch_mean_losses", epochLosses},
                    {"targets", "room type in view (classes = Matterport region codes) and visible mpcat40 "
                                "categories 1..40 (>= " + std::to_string(o.visibleFraction * 100) + "% of pixels)"},
                    {"room_classes", kRoomCodes},

@@ -61,6 +61,11 @@ json explorationExperiment(const ExplorationOptions& o, const ExplorationInputs&
 
   // 1. T_a / T_b.
   const auto [ta, tb] = tasks::splitTasks(newEnv, o.split, o.seed);
+  if (ta.episodes().empty() || tb.episodes().empty())
+    throw InvalidArgument("exploration: the new environment's " + std::to_string(newEnv.tasks().size()) + " task(s) (" +
+                          std::to_string(newEnv.episodes().size()) + " instructions) leave " +
+                          (ta.episodes().empty() ? "T_a" : "T_b") + " empty with --kind " +
+                          tasks::splitKindName(o.split) + ": give more tasks");
   ta.save(joinPath(runs, "Ta.json"));
   tb.save(joinPath(runs, "Tb.json"));
   const auto tbEpisodes = agent::prepareEpisodes(tb, graphs, vocab, o.fineTune.model.maxInstructionLength);
@@ -176,7 +181,7 @@ json explorationExperiment(const ExplorationOptions& o, const ExplorationInputs&
     data.train = agent::prepareEpisodes(tasks, graphs, vocab, cfg.model.maxInstructionLength);
     const bool resume = fs::exists(joinPath(run, "checkpoint.pt"));  // killed before the end
     trainAgent(cfg, data, run, resume, resume ? "" : in.baseFile, progress);
-  });
+  }, progress);
   if (ranks().rank != 0) return result;
   {
     auto base = agent::loadAgent(in.baseFile);

@@ -13,7 +13,8 @@ namespace justask::agent {
 class DefaultCnnImpl : public torch::nn::Module {
  public:
   DefaultCnnImpl(const DefaultCnnLayout& layout, int roomClasses, int categories);
-  /// [N, 3, S, S] preprocessed images -> [N, D] features (global average pool).
+  /// [N, 3, S, S] preprocessed images -> [N, D] features (global average pool). Training under
+  /// mpirun: batch norm over the rows of all ranks (collective: every rank calls it together).
   torch::Tensor features(const torch::Tensor& x);
   /// Features and the heads' logits: room [N, roomClasses], categories [N, categories].
   std::tuple<torch::Tensor, torch::Tensor, torch::Tensor> forward(const torch::Tensor& x);

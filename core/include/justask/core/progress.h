@@ -2,6 +2,7 @@
 // A progress bar with ETA on stderr for long jobs.
 
 #include <cstddef>
+#include <functional>
 #include <string>
 
 #include "justask/core/timer.h"
@@ -29,11 +30,27 @@ class ProgressBar {
   size_t done_ = 0;
   size_t resumed_ = 0;
   bool enabled_;
+  bool quiet_;
   bool tty_;
   bool finished_ = false;
   int lastDecile_ = -1;
   double lastDraw_ = -1;
   Stopwatch clock_;
+};
+
+/// For its lifetime the progress bars made in this process draw nothing, and each of their
+/// updates calls `tick` (may be empty): a job that runs whole runs on several ranks draws one bar
+/// of its own on rank 0 instead of every run's bars on every rank (spreadOverRanks).
+class QuietProgressBars {
+ public:
+  explicit QuietProgressBars(std::function<void()> tick);
+  ~QuietProgressBars();
+  QuietProgressBars(const QuietProgressBars&) = delete;
+  QuietProgressBars& operator=(const QuietProgressBars&) = delete;
+
+ private:
+  bool savedQuiet_;
+  std::function<void()> savedTick_;
 };
 
 }  // namespace justask

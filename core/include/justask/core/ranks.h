@@ -85,15 +85,18 @@ class LocalRanks {
 
 /// Runs jobs 0..count-1 spread over the ranks (job k on rank k mod N), each rank-locally
 /// (LocalRanks), after requireSameSettings(job, settings); then agrees on the outcome
-/// (agreeOnOutcome: a failing rank named). One process: every job in order.
+/// (agreeOnOutcome: a failing rank named). Several ranks: the jobs' own progress bars are
+/// silent and rank 0 draws one bar of the runs finished on all ranks (when `progress`). One
+/// process: every job in order, its bars as they are.
 void spreadOverRanks(const std::string& job, const std::string& settings, std::size_t count,
-                     const std::function<void(std::size_t)>& run);
+                     const std::function<void(std::size_t)>& run, bool progress = true);
 
 /// The progress of a sharded job as one count on rank 0: add() on every rank (a message to
 /// rank 0 from the others), total() on rank 0 (its own and what the others reported so far).
+/// It counts over the ranks of the job it was made in (also inside a LocalRanks scope).
 class RankProgress {
  public:
-  RankProgress() = default;
+  RankProgress();
   RankProgress(const RankProgress&) = delete;
   RankProgress& operator=(const RankProgress&) = delete;
   ~RankProgress();
@@ -104,6 +107,7 @@ class RankProgress {
   void finish();
 
  private:
+  RankInfo world_;
   std::int64_t own_ = 0, others_ = 0, sent_ = 0, received_ = 0;
   bool finished_ = false;
 };

@@ -8,8 +8,9 @@ namespace justask::train {
 
 struct TrainTiming {
   int iterations = 0;
-  double secondsPerIteration = 0;
+  double secondsPerIteration = 0;  ///< mean wall time
   double meanDecoderSteps = 0;  ///< teacher + sampled steps per iteration
+  std::vector<double> wallSeconds, cpuSeconds;  ///< each timed iteration's (CPU: the whole process's)
 };
 
 /// Runs `warmup` untimed and then `iterations` timed training iterations from a fresh model.
