@@ -1,5 +1,6 @@
 #include "justask/bench/train_bench.h"
 
+#include <malloc.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -100,6 +101,10 @@ TrainBenchRow runTrainBenchOne(const TrainBenchOptions& o, int dim) {
       *store = std::move(made);
     }
   }
+  // The peaks below are training's: the memory that made the random values goes back to the
+  // OS, and the kernel's high-water mark starts again from here ("5" to clear_refs).
+  ::malloc_trim(0);
+  std::ofstream("/proc/self/clear_refs") << "5";
   train::TrainData data;
   data.world.graphs = graphs;
   data.world.candidates = std::make_shared<const navgraph::CandidateIndex>(graphs);
