@@ -334,6 +334,17 @@ def main():
             fail("experiment asa: disagreeing ranks: exit %d\n%s" % (p.returncode, p.stderr))
         log("experiment asa: disagreeing ranks stopped before training: %s" % justask_line(p.stderr))
 
+        # Fewer runs than ranks: the one run trained by both ranks together (data-parallel).
+        out = os.path.join(work, "exp_dp")
+        p = run(mpirun(2, *(exp[:exp.index("--ask-rewards") + 1] + ["0.2"] + exp[exp.index("--ask-rewards") + 2:] +
+                            ["--runs", out, "--out", out + ".json"])))
+        with open(out + ".json") as f:
+            rows = json.load(f)["rows"]
+        if "train asa (2 ranks)" not in p.stderr or not rows or \
+                len(open(os.path.join(out, "asa_0.20", "log.csv")).read().splitlines()) != 4:
+            fail("experiment asa: one run over 2 ranks should train data-parallel:\n%s\n%s" % (p.stderr, rows))
+        log("experiment asa: one run over 2 ranks trained by both (data-parallel), %d result rows" % len(rows))
+
         # Human-guided exploration's fine-tuning runs spread over the ranks: the rows of one
         # process (the shipped agents on the dataset's unseen houses, a speaker of 2 iterations).
         assets = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "assets", "agents")

@@ -207,6 +207,13 @@ void spreadOverRanks(const std::string& job, const std::string& settings, std::s
     agreeOnOutcome(job, failure);
     return;
   }
+  if (count < std::size_t(me.size)) {
+    // Fewer runs than ranks: each run by all ranks together (data-parallel), one after another.
+    // A failure is not caught here: the failing rank ends the job (the others may be inside a
+    // collective of the run).
+    for (std::size_t k = 0; k < count; ++k) run(k);
+    return;
+  }
   // One bar on rank 0 for the whole job: the runs finished on every rank, redrawn whenever a
   // run's own (silenced) bar moves on rank 0.
   RankProgress done;

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "justask/core/error.h"
+#include "justask/core/ranks.h"
 #include "justask/core/file_util.h"
 #include "justask/core/string_util.h"
 
@@ -115,7 +116,7 @@ std::string trainExperimentAsa(const AgentWorld& world, const tasks::Vocab& voca
   data.trainTasks = &tasks;
   data.train = agent::prepareEpisodes(tasks, *world.graphs, vocab);
   const auto s = trainAgent(cfg, data, run, resume, resume ? "" : base, true);
-  std::printf("%s: %d iterations, %.0f s\n", run.c_str(), s.iterations, s.seconds);
+  if (ranks().rank == 0) std::printf("%s: %d iterations, %.0f s\n", run.c_str(), s.iterations, s.seconds);
   return last;
 }
 

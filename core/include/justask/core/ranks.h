@@ -83,10 +83,11 @@ class LocalRanks {
   RankInfo saved_;
 };
 
-/// Runs jobs 0..count-1 spread over the ranks (job k on rank k mod N), each rank-locally
-/// (LocalRanks), after requireSameSettings(job, settings); then agrees on the outcome
-/// (agreeOnOutcome: a failing rank named). Several ranks: the jobs' own progress bars are
-/// silent and rank 0 draws one bar of the runs finished on all ranks (when `progress`). One
+/// Runs jobs 0..count-1 over the ranks after requireSameSettings(job, settings). At least as
+/// many jobs as ranks: job k on rank k mod N, each rank-locally (LocalRanks); the jobs' own
+/// progress bars are silent and rank 0 draws one bar of the runs finished on all ranks (when
+/// `progress`); then agrees on the outcome (agreeOnOutcome: a failing rank named). Fewer jobs
+/// than ranks: each job by all ranks together, in turn (a data-parallel training run). One
 /// process: every job in order, its bars as they are.
 void spreadOverRanks(const std::string& job, const std::string& settings, std::size_t count,
                      const std::function<void(std::size_t)>& run, bool progress = true);
