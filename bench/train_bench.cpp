@@ -169,11 +169,12 @@ BenchReport runTrainBench(const TrainBenchOptions& o) {
   report.setting("iterations timed", std::to_string(o.iterations) + " (after " + std::to_string(o.warmup) + " warm-up)");
   report.setting("BLAS kernels", blasDescription() + " (justask doctor; JUSTASK_BLAS=keep keeps OPENBLAS_CORETYPE)");
   report.setting("model", "EnvDrop sizes: embedding 256, BiLSTM 2x256, decoder 512, action 64, dropout 0.5/0.3");
-  for (int dim : o.dims) {
+  // One input size in a child process (its peak memory its own).
+  auto child = [&](int dim, int threads) {
     std::ostringstream cmd;
     cmd << "'" << o.self << "' bench train --only " << dim << " --graphs '" << o.graphs << "' --vocab '" << o.vocab
         << "' --tasks '" << o.tasks << "' --scans " << o.scans << " --batch " << o.batch << " --warmup " << o.warmup
-        << " --iterations " << o.iterations << " --threads " << o.threads << " --seed " << o.seed
+        << " --iterations " << o.iterations << " --threads " << threads << " --seed " << o.seed
         << (o.mapped ? "" : " --in-memory");
     std::unique_ptr<FILE, int (*)(FILE*)> p(popen(cmd.str().c_str(), "r"), pclose);
     if (!p) throw IoError("bench train: cannot run " + cmd.str());
@@ -184,7 +185,12 @@ BenchReport runTrainBench(const TrainBenchOptions& o) {
     if (rc != 0) throw IoError("bench train: child for dim " + std::to_string(dim) + " failed: " + out);
     const auto pos = out.find("TRAINBENCH");
     if (pos == std::string::npos) throw FormatError("bench train child", "output", out);
-    const TrainBenchRow r = parseRow(out.substr(pos, out.find('\n', pos) - pos));
+    return parseRow(out.substr(pos, out.find('\n', pos) - pos));
+  };
+  double firstOneThread = 0;
+  for (int dim : o.dims) {
+    const TrainBenchRow r = child(dim, o.threads);
+    if (firstOneThread == 0) firstOneThread = r.secondsPerIteration;
     const std::string name = dim == 0 ? "blind" : std::to_string(dim) + "-d";
     auto f3 = [](double v) {
       char b[32];
@@ -202,6 +208,16 @@ BenchReport runTrainBench(const TrainBenchOptions& o) {
     report.add(name + " peak anonymous memory", r.peakAnonMiB, "MiB",
                o.mapped ? "what the OS cannot page out to the store file (sampled every 20 ms)"
                         : "the store held in memory (sampled every 20 ms)");
+  }
+  // Two threads against one, on the first input size.
+  if (o.threads == 1 && !o.dims.empty() && firstOneThread > 0) {
+    const int dim = o.dims.front();
+    const std::string name = dim == 0 ? "blind" : std::to_string(dim) + "-d";
+    const TrainBenchRow two = child(dim, 2);
+    report.add(name + " two threads s/iteration", two.secondsPerIteration, "s",
+               "median; CPU " + std::to_string(two.cpuSecondsPerIteration).substr(0, 5) + " s");
+    report.add(name + " two threads / one", two.secondsPerIteration > 0 ? firstOneThread / two.secondsPerIteration : 0,
+               "x", "goal: >= 1.7");
   }
   return report;
 }

@@ -369,6 +369,7 @@ TEST_F(Cli, BenchTrainMeasuresEveryInput) {
     names.insert(f.at("name").get<std::string>());
     EXPECT_GT(f.at("value").get<double>(), 0.0) << f.dump();
   }
+  EXPECT_TRUE(names.count("2048-d two threads / one")) << j.dump(2);
   for (const std::string input : {"2048-d", "512-d", "blind"}) {
     for (const std::string figure : {" s/iteration", " iterations/s", " peak memory", " peak anonymous memory"}) {
       EXPECT_TRUE(names.count(input + figure)) << input + figure << "\n" << j.dump(2);
