@@ -198,19 +198,10 @@ void spreadOverRanks(const std::string& job, const std::string& settings, std::s
   requireSameSettings(job, settings);
   const RankInfo me = g_ranks;
   std::exception_ptr failure;
-  if (me.size == 1) {
-    try {
-      for (std::size_t k = 0; k < count; ++k) run(k);
-    } catch (...) {
-      failure = std::current_exception();
-    }
-    agreeOnOutcome(job, failure);
-    return;
-  }
-  if (count < std::size_t(me.size)) {
-    // Fewer runs than ranks: each run by all ranks together (data-parallel), one after another.
-    // A failure is not caught here: the failing rank ends the job (the others may be inside a
-    // collective of the run).
+  if (me.size == 1 || count < std::size_t(me.size)) {
+    // One process: every run in order. Fewer runs than ranks: each run by all ranks together
+    // (data-parallel), one after another; a failure is not caught here: the failing rank ends
+    // the job (the others may be inside a collective of the run).
     for (std::size_t k = 0; k < count; ++k) run(k);
     return;
   }

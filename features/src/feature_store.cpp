@@ -655,9 +655,10 @@ __attribute__((target("avx,f16c"))) void halvesToFloatsF16c(const std::uint16_t*
 
 /// Little-endian half bits -> floats, exactly: the CPU's F16C conversion where it has one, else
 /// the table.
-void halvesToFloats(const std::uint16_t* in, float* out, std::size_t n, const float* table) {
+void halvesToFloats(const std::uint16_t* in, float* out, std::size_t n) {
   static const bool f16c = __builtin_cpu_supports("f16c") && __builtin_cpu_supports("avx");
   if (f16c) return halvesToFloatsF16c(in, out, n);
+  const float* table = halfTable();
   for (std::size_t i = 0; i < n; ++i) out[i] = table[in[i]];
 }
 
@@ -670,7 +671,6 @@ void convertHalves(const std::string& path, std::vector<Half>& halves, std::size
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw IoError("cannot open " + path + ": " + std::strerror(errno));
   std::vector<std::uint16_t> raw(count);
-  const float* table = halfTable();
   float* out = buffer->data();
   try {
     for (Half& h : halves) {
@@ -686,7 +686,7 @@ void convertHalves(const std::string& path, std::vector<Half>& halves, std::size
       }
       if (h.swap)
         for (auto& v : raw) v = std::uint16_t((v >> 8) | (v << 8));
-      halvesToFloats(raw.data(), out, count, table);
+      halvesToFloats(raw.data(), out, count);
       h.vf.shared = out;
       h.vf.sharedCount = count;
       store.put(std::move(h.vf));
@@ -713,7 +713,8 @@ FeatureStore readHdf5Direct(const std::string& path, bool values) {
 
   FeatureStore store;
   hsize_t dim = 0;
-  std::shared_ptr<MappedFile> mapping;  // made at the first dataset read in place
+  std::shared_ptr<MappedFile> mapping;  // made at the first float32 dataset used in place
+  const std::uintmax_t fileSize = values ? std::filesystem::file_size(path) : 0;
   struct Half {
     ViewpointFeatures vf;
     haddr_t at;
@@ -779,19 +780,17 @@ FeatureStore readHdf5Direct(const std::string& path, bool values) {
     // else is read by HDF5.
     const bool f32 = H5Tequal(ftype.get(), H5T_IEEE_F32LE) > 0, half = !f32 && isIeeeHalf(ftype.get());
     const haddr_t at = f32 || half ? inPlaceOffset(ds, declared) : HADDR_UNDEF;
-    if (at != HADDR_UNDEF) {
-      if (!mapping) {
+    if (at != HADDR_UNDEF && at + declared > fileSize)
+      throw FormatError(path, where, "values beyond the end of the file");
+    if (at != HADDR_UNDEF && f32 && at % alignof(float) == 0) {
+      if (!mapping) {  // only float32 is used in place; halves are read in blocks below
         mapping = std::make_shared<MappedFile>(path, MADV_NORMAL);
         store.keepAlive(mapping);
       }
-      if (at + declared > mapping->size()) throw FormatError(path, where, "values beyond the end of the file");
-    }
-    const char* bytes = at != HADDR_UNDEF ? mapping->view().data() + at : nullptr;
-    if (bytes && f32 && at % alignof(float) == 0) {
-      vf.shared = reinterpret_cast<const float*>(bytes);
+      vf.shared = reinterpret_cast<const float*>(mapping->view().data() + at);
       vf.sharedCount = count;
       vf.inFile = true;
-    } else if (bytes && half) {
+    } else if (at != HADDR_UNDEF && half) {
       halves.push_back({std::move(vf), at, H5Tget_order(ftype.get()) == H5T_ORDER_BE});
       continue;  // converted below, into one buffer for all
     } else {
